@@ -6,7 +6,7 @@
 //! `g_L <= s <= g_U`; equalities stay `g(x) - g_L = 0`. The primal vector is `w = (x, s)`.
 
 use crate::kkt::{Inertia, KktSolver};
-use crate::options::Options;
+use crate::options::{MuStrategy, Options};
 use crate::problem::{EvalError, Problem};
 use crate::restoration::{Feasibility, Restoration};
 use std::time::Instant;
@@ -326,6 +326,7 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
     let theta_r = r.theta_start();
     let inner = Options {
         mu_init: r.mu(),
+        mu_strategy: MuStrategy::Monotone,
         print_level: 0,
         ..options.clone()
     };
@@ -387,6 +388,49 @@ fn barrier(f: f64, w: &[f64], b: &Bounds, mu: f64) -> f64 {
         }
     }
     phi
+}
+
+/// `Σ (w − w_L) z_L + Σ (w_U − w) z_U` over the bounds that carry barrier terms.
+fn complementarity_sum(w: &[f64], z_l: &[f64], z_u: &[f64], b: &Bounds) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..w.len() {
+        if b.has_lower[i] {
+            sum += (w[i] - b.lower[i]) * z_l[i];
+        }
+        if b.has_upper[i] {
+            sum += (b.upper[i] - w[i]) * z_u[i];
+        }
+    }
+    sum
+}
+
+/// The Newton step's right-hand side for barrier parameter `mu`: `-(∇φ_μ + J_cᵀ y)` (zero on
+/// fixed variables) over `-c`.
+#[allow(clippy::too_many_arguments)]
+fn newton_rhs(
+    rhs: &mut [f64],
+    grad: &[f64],
+    jty: &[f64],
+    c: &[f64],
+    w: &[f64],
+    b: &Bounds,
+    fixed: &[bool],
+    mu: f64,
+) {
+    let nw = w.len();
+    for i in 0..nw {
+        let mut g = grad[i] + jty[i];
+        if b.has_lower[i] {
+            g -= mu / (w[i] - b.lower[i]);
+        }
+        if b.has_upper[i] {
+            g += mu / (b.upper[i] - w[i]);
+        }
+        rhs[i] = if fixed[i] { 0.0 } else { -g };
+    }
+    for (r, ci) in rhs[nw..].iter_mut().zip(c) {
+        *r = -ci;
+    }
 }
 
 /// The bound-multiplier steps that go with the primal step `dw` (from the linearised
@@ -768,6 +812,11 @@ fn solve_inner(
     // Number of bounds that carry barrier terms (fixed for the solve).
     let nz = (has_l.iter().filter(|&&h| h).count() + has_u.iter().filter(|&&h| h).count()) as f64;
     let mut iter = 0usize;
+    // Adaptive barrier update: needs bounds to measure complementarity on.
+    let adaptive = options.mu_strategy == MuStrategy::Adaptive && nz > 0.0;
+    let mut free_mode = adaptive;
+    let mut kkt_refs = std::collections::VecDeque::new();
+    let mut mu_max = f64::NAN;
     let (mut dw, mut dy) = (vec![0.0; nw], vec![0.0; m]);
     let (mut dzl, mut dzu) = (vec![0.0; nw], vec![0.0; nw]);
     let mut grad_lag = vec![0.0; nw];
@@ -871,14 +920,50 @@ fn solve_inner(
             status = Status::Diverging;
             break;
         }
-        // Barrier update (monotone, Eq 7).
-        while (inf_du / s_d).max(inf_pr).max(compl(mu, &w) / s_c) <= C.kappa_eps * mu
-            && mu > options.tol / 10.0
-        {
-            mu = (options.tol / 10.0).max((C.kappa_mu * mu).min(mu.powf(C.theta_mu)));
-            filter.clear();
+        // Barrier update. Adaptive (Sec 3.5 of the paper, IPOPT's `mu_strategy adaptive` with
+        // the KKT-error globalisation): in free mode the probing oracle picks μ after the
+        // factorisation below, as long as the optimality error keeps falling against its recent
+        // history; otherwise, and always in monotone mode, the Fiacco-McCormick rule (Eq 7).
+        let mut probe = false;
+        if adaptive {
+            let progress = |refs: &std::collections::VecDeque<f64>| {
+                refs.len() < options.adaptive_mu_kkterror_red_iters
+                    || err0
+                        <= options.adaptive_mu_kkterror_red_fact
+                            * refs.iter().fold(0.0f64, |a, &b| a.max(b))
+            };
+            let avg_compl = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
+            if mu_max.is_nan() {
+                mu_max = 1e3 * avg_compl.max(options.mu_init);
+            }
+            if free_mode {
+                if progress(&kkt_refs) {
+                    probe = true;
+                } else {
+                    free_mode = false;
+                    mu = (options.adaptive_mu_monotone_init_factor * avg_compl)
+                        .clamp(options.mu_min, mu_max);
+                    filter.clear();
+                }
+            } else if progress(&kkt_refs) {
+                free_mode = true;
+                probe = true;
+            }
+            if probe {
+                kkt_refs.push_back(err0);
+                if kkt_refs.len() > options.adaptive_mu_kkterror_red_iters {
+                    kkt_refs.pop_front();
+                }
+            }
         }
-        let tau = C.tau_min.max(1.0 - mu);
+        if !probe {
+            while (inf_du / s_d).max(inf_pr).max(compl(mu, &w) / s_c) <= C.kappa_eps * mu
+                && mu > options.tol / 10.0
+            {
+                mu = (options.tol / 10.0).max((C.kappa_mu * mu).min(mu.powf(C.theta_mu)));
+                filter.clear();
+            }
+        }
         // Hessian of the Lagrangian (scaled: σ = obj_scale, λ = scaled multipliers).
         {
             for i in 0..m {
@@ -913,20 +998,7 @@ fn solve_inner(
                 sigma_diag[i] += z_u[i] / slack_u(i, &w);
             }
         }
-        // Right-hand side: -(∇φ_μ + J_cᵀ y), -c.
-        for i in 0..nw {
-            let mut g = nlp.grad[i] + jty[i];
-            if has_l[i] {
-                g -= mu / slack_l(i, &w);
-            }
-            if has_u[i] {
-                g += mu / slack_u(i, &w);
-            }
-            rhs[i] = if fixed[i] { 0.0 } else { -g };
-        }
-        for i in 0..m {
-            rhs[nw + i] = -c[i];
-        }
+        newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, mu);
         // Inertia correction (Algorithm IC).
         let t_la = Instant::now();
         let wanted = Inertia {
@@ -981,6 +1053,33 @@ fn solve_inner(
         if delta_w > 0.0 {
             delta_w_last = delta_w;
         }
+        if probe {
+            // Mehrotra's probing oracle: the affine-scaling step (μ = 0) to the boundary, and
+            // μ = σ · (average complementarity) with σ = (μ_aff / average)³.
+            newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, 0.0);
+            kkt.solve(&mut rhs, options.max_refinement_steps);
+            dw.copy_from_slice(&rhs[..nw]);
+            multiplier_steps(&w, &dw, &z_l, &z_u, &bounds, 0.0, &mut dzl, &mut dzu);
+            let a_pr = primal_fraction_to_boundary(&w, &dw, &bounds, 1.0);
+            let a_du =
+                fraction_to_boundary(&z_l, &dzl, 1.0).min(fraction_to_boundary(&z_u, &dzu, 1.0));
+            for i in 0..nw {
+                w_trial[i] = w[i] + a_pr * dw[i];
+                dzl[i] = z_l[i] + a_du * dzl[i];
+                dzu[i] = z_u[i] + a_du * dzu[i];
+            }
+            let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
+            let mu_aff = complementarity_sum(&w_trial, &dzl, &dzu, &bounds) / nz;
+            let sigma = (mu_aff / avg).powi(3).min(options.sigma_max);
+            let mu_new = (sigma * avg).clamp(options.mu_min, mu_max);
+            if mu_new != mu {
+                // The filter holds barrier values of the old μ.
+                filter.clear();
+            }
+            mu = mu_new;
+            newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, mu);
+        }
+        let tau = C.tau_min.max(1.0 - mu);
         rhs_top.copy_from_slice(&rhs[..nw]);
         kkt.solve(&mut rhs, options.max_refinement_steps);
         linalg_time += t_la.elapsed().as_secs_f64();

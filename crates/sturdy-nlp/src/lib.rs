@@ -1,9 +1,11 @@
 //! # sturdy-nlp
 //!
 //! The interior-point NLP solver of sturdy (IPOPT-class, after Wächter & Biegler 2006), standing
-//! alone on faer and log. Built in steps; this first step is its linear algebra: [`KktSolver`],
-//! the sparse symmetric indefinite factorisation of the KKT matrix with inertia, symbolic
-//! analysis once per structure, numeric factorisation per iteration, and iterative refinement.
+//! alone on faer and log: implement [`Problem`] and call [`solve`] (or [`solve_with`] for warm
+//! starts and a callback, or [`solve_with_backend`] to pick the method). The algorithm, the
+//! options and the log are described in docs/solver.md. Underneath is [`KktSolver`], the sparse
+//! symmetric indefinite factorisation of the KKT matrix with inertia, symbolic analysis once per
+//! structure, numeric factorisation per iteration, and iterative refinement:
 //!
 //! ```
 //! use sturdy_nlp::KktSolver;
@@ -30,5 +32,5 @@ mod restoration;
 pub use backend::{solve_with_backend, Backend};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};
 pub use kkt::{Inertia, KktError, KktSolver};
-pub use options::Options;
+pub use options::{MuStrategy, Options};
 pub use problem::{EvalError, Problem};

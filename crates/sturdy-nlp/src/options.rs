@@ -36,8 +36,32 @@ pub struct Options {
     pub nlp_scaling_max_gradient: f64,
     /// Iterative-refinement steps per linear solve.
     pub max_refinement_steps: usize,
+    /// Barrier-parameter strategy: `Monotone` (IPOPT's default) or `Adaptive`.
+    pub mu_strategy: MuStrategy,
+    /// Smallest barrier parameter of the adaptive strategy.
+    pub mu_min: f64,
+    /// Adaptive strategy: the largest centring factor σ of the probing oracle.
+    pub sigma_max: f64,
+    /// Adaptive strategy: iterations of the KKT-error history that free mode must improve on.
+    pub adaptive_mu_kkterror_red_iters: usize,
+    /// Adaptive strategy: required reduction of the KKT error against that history.
+    pub adaptive_mu_kkterror_red_fact: f64,
+    /// Adaptive strategy: on falling back to monotone mode, μ = this × average complementarity.
+    pub adaptive_mu_monotone_init_factor: f64,
     /// Print level of the iteration log (0: none, 5: one line an iteration).
     pub print_level: u8,
+}
+
+/// How the barrier parameter μ is updated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum MuStrategy {
+    /// Fiacco-McCormick: μ decreases once the barrier problem is solved to `κ_ε μ`.
+    #[default]
+    Monotone,
+    /// Mehrotra's probing oracle picks μ every iteration while the KKT error keeps falling
+    /// ("free mode"); otherwise the monotone rule takes over until progress resumes.
+    Adaptive,
 }
 
 impl Default for Options {
@@ -57,6 +81,12 @@ impl Default for Options {
             warm_start_mult_bound_push: 1e-9,
             nlp_scaling_max_gradient: 100.0,
             max_refinement_steps: 3,
+            mu_strategy: MuStrategy::Monotone,
+            mu_min: 1e-11,
+            sigma_max: 100.0,
+            adaptive_mu_kkterror_red_iters: 4,
+            adaptive_mu_kkterror_red_fact: 0.9999,
+            adaptive_mu_monotone_init_factor: 0.8,
             print_level: 5,
         }
     }

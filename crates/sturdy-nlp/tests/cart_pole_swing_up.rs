@@ -5,7 +5,7 @@
 //! derivatives come from sturdy-ad (dev-dependency).
 
 use sturdy_ad::{Function, SparseTape, Tape, Workspace};
-use sturdy_nlp::{solve, EvalError, Options, Problem, Status};
+use sturdy_nlp::{solve, EvalError, MuStrategy, Options, Problem, Status};
 use sturdy_spatial::Real;
 
 const MC: f64 = 1.0;
@@ -229,42 +229,45 @@ fn cart_pole_swing_up_with_twenty_thousand_variables() {
         .is_test(true)
         .filter_level(log::LevelFilter::Info)
         .try_init();
-    let mut p = SwingUp::new();
-    assert!(p.num_variables() >= 20_000);
-    let sol = solve(
-        &mut p,
-        &Options {
-            print_level: 0,
-            ..Options::default()
-        },
-    );
-    assert_eq!(sol.status, Status::Optimal, "{} iterations", sol.iterations);
-    assert!(sol.constraint_violation < 1e-8);
-    // Independent check of the dynamics: the defects recomputed with the f64 code.
-    let h = T / (KNOTS - 1) as f64;
-    let mut worst = 0.0f64;
-    for k in 0..KNOTS - 1 {
-        let (a, b) = (
-            &sol.x[NZ * k..NZ * (k + 1)],
-            &sol.x[NZ * (k + 1)..NZ * (k + 2)],
+    for mu_strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
+        let mut p = SwingUp::new();
+        assert!(p.num_variables() >= 20_000);
+        let sol = solve(
+            &mut p,
+            &Options {
+                print_level: 0,
+                mu_strategy,
+                ..Options::default()
+            },
         );
-        let (fa, fb) = (dynamics(a), dynamics(b));
-        for i in 0..4 {
-            worst = worst.max((b[i] - a[i] - h / 2.0 * (fa[i] + fb[i])).abs());
+        assert_eq!(sol.status, Status::Optimal, "{} iterations", sol.iterations);
+        assert!(sol.constraint_violation < 1e-8);
+        // Independent check of the dynamics: the defects recomputed with the f64 code.
+        let h = T / (KNOTS - 1) as f64;
+        let mut worst = 0.0f64;
+        for k in 0..KNOTS - 1 {
+            let (a, b) = (
+                &sol.x[NZ * k..NZ * (k + 1)],
+                &sol.x[NZ * (k + 1)..NZ * (k + 2)],
+            );
+            let (fa, fb) = (dynamics(a), dynamics(b));
+            for i in 0..4 {
+                worst = worst.max((b[i] - a[i] - h / 2.0 * (fa[i] + fb[i])).abs());
+            }
         }
+        assert!(worst < 1e-8, "defect {worst:e}");
+        let st = sol.stats;
+        println!(
+            "swing-up ({mu_strategy:?} barrier update): {} variables, {} iterations, {} factorisations, ∫u² dt = {:.4}; total {:.1} ms, \
+             {:.2} ms per iteration, {:.2} ms per factorisation (with its solves), evaluations {:.1} ms",
+            p.num_variables(),
+            sol.iterations,
+            st.factorizations,
+            sol.objective,
+            st.total_time * 1e3,
+            st.total_time * 1e3 / sol.iterations as f64,
+            st.linalg_time * 1e3 / st.factorizations as f64,
+            st.eval_time * 1e3
+        );
     }
-    assert!(worst < 1e-8, "defect {worst:e}");
-    let st = sol.stats;
-    println!(
-        "swing-up: {} variables, {} iterations, {} factorisations, ∫u² dt = {:.4}; total {:.1} ms, \
-         {:.2} ms per iteration, {:.2} ms per factorisation (with its solves), evaluations {:.1} ms",
-        p.num_variables(),
-        sol.iterations,
-        st.factorizations,
-        sol.objective,
-        st.total_time * 1e3,
-        st.total_time * 1e3 / sol.iterations as f64,
-        st.linalg_time * 1e3 / st.factorizations as f64,
-        st.eval_time * 1e3
-    );
 }

@@ -10,7 +10,7 @@
 //! each problem is written once, generic over `Real`.
 
 use sturdy_ad::{Function, SparseTape, Workspace};
-use sturdy_nlp::{solve, EvalError, Options, Problem, Status};
+use sturdy_nlp::{solve, EvalError, MuStrategy, Options, Problem, Status};
 use sturdy_spatial::Real;
 
 const INF: f64 = f64::INFINITY;
@@ -941,15 +941,21 @@ fn problems() -> Vec<Hs> {
 /// ends at the same local minimum of HS044 and at 0.99398 (slightly infeasible) on HS013.
 const KNOWN_DEVIATIONS: [&str; 2] = ["HS013", "HS044"];
 
-#[test]
-fn hock_schittkowski_problems_reach_their_published_optima() {
-    let options = Options {
-        print_level: 0,
-        ..Options::default()
+/// What one run over the suite found.
+struct SuiteRun {
+    failures: Vec<String>,
+    second_order_corrections: usize,
+    restorations: usize,
+    iterations: usize,
+}
+
+fn run_suite(options: &Options) -> SuiteRun {
+    let mut run = SuiteRun {
+        failures: Vec::new(),
+        second_order_corrections: 0,
+        restorations: 0,
+        iterations: 0,
     };
-    let mut failures = Vec::new();
-    let total = problems().len();
-    let (mut socs, mut restorations) = (0, 0);
     for hs in problems() {
         let name = hs.name;
         let f_star = hs.f_star;
@@ -960,7 +966,7 @@ fn hock_schittkowski_problems_reach_their_published_optima() {
             (p.objective(&p.hs.x0.clone()).unwrap() - f64_value).abs()
                 <= 1e-12 * f64_value.abs().max(1.0)
         );
-        let sol = solve(&mut p, &options);
+        let sol = solve(&mut p, options);
         // The HS tables give 7-10 significant digits: compare to 1e-6 relative (absolute
         // near 0).
         let ok = sol.status == Status::Optimal
@@ -970,24 +976,42 @@ fn hock_schittkowski_problems_reach_their_published_optima() {
             "{name}: {:?} in {} iterations ({} second-order corrections, {} restorations), f = {:.10e} (published {f_star:.10e})",
             sol.status, sol.iterations, sol.stats.second_order_corrections, sol.restorations, sol.objective
         );
-        socs += sol.stats.second_order_corrections;
-        restorations += sol.restorations;
+        run.second_order_corrections += sol.stats.second_order_corrections;
+        run.restorations += sol.restorations;
+        run.iterations += sol.iterations;
         if KNOWN_DEVIATIONS.contains(&name) {
-            assert_eq!(sol.status, Status::Optimal, "{name}");
+            if sol.status != Status::Optimal {
+                run.failures
+                    .push(format!("{name}: {:?}, not at a KKT point", sol.status));
+            }
             continue;
         }
         if !ok {
-            failures.push(format!(
+            run.failures.push(format!(
                 "{name}: {:?}, f = {} vs {f_star}, violation {:e}",
                 sol.status, sol.objective, sol.constraint_violation
             ));
         }
     }
+    println!("{} iterations over the suite", run.iterations);
+    run
+}
+
+#[test]
+fn hock_schittkowski_problems_reach_their_published_optima() {
+    let options = Options {
+        print_level: 0,
+        ..Options::default()
+    };
+    let total = problems().len();
+    let run = run_suite(&options);
     // The suite exercises the second-order correction and the restoration phase on feasible
     // problems (HS015, HS023, HS027, HS077; HS027, HS065 when this was written).
     assert!(
-        socs > 0 && restorations > 0,
-        "{socs} corrections, {restorations} restorations"
+        run.second_order_corrections > 0 && run.restorations > 0,
+        "{} corrections, {} restorations",
+        run.second_order_corrections,
+        run.restorations
     );
     // At least 35 problems must match their published optimum.
     assert!(
@@ -996,10 +1020,26 @@ fn hock_schittkowski_problems_reach_their_published_optima() {
         total - KNOWN_DEVIATIONS.len()
     );
     assert!(
-        failures.is_empty(),
+        run.failures.is_empty(),
         "{} of {total} failed:\n{}",
-        failures.len(),
-        failures.join("\n")
+        run.failures.len(),
+        run.failures.join("\n")
+    );
+}
+
+#[test]
+fn hock_schittkowski_problems_with_the_adaptive_barrier_update() {
+    let options = Options {
+        print_level: 0,
+        mu_strategy: MuStrategy::Adaptive,
+        ..Options::default()
+    };
+    let run = run_suite(&options);
+    assert!(
+        run.failures.is_empty(),
+        "{} failed:\n{}",
+        run.failures.len(),
+        run.failures.join("\n")
     );
 }
 
