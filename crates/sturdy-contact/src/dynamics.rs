@@ -1,0 +1,95 @@
+//! The contact dynamics and kinematics, generic over `Real`.
+
+use crate::point::ContactPoint;
+use sturdy_dynamics::{forward_kinematics, rnea_with_external_forces, Data};
+use sturdy_model::Model;
+use sturdy_spatial::{Force, Real, Vec3};
+
+/// The world force vector of contact `c` from its `dim` components (planar: x, z).
+fn world_force<T: Real>(lambda: &[T], dim: usize) -> Vec3<T> {
+    if dim == 2 {
+        Vec3::new(lambda[0], T::zero(), lambda[1])
+    } else {
+        Vec3::new(lambda[0], lambda[1], lambda[2])
+    }
+}
+
+/// The inverse-dynamics residual of Eq 1 with the contact forces and without κ:
+/// `RNEA(q, v, a) − Sᵀu − Σ_c J_cᵀ λ_c` (nv rows). `u` holds the actuated dofs' torques in
+/// the order of [`Model::actuated_dofs`]; `lambda` `dim` world-frame components per contact
+/// point. The contact forces enter RNEA as external forces on their bodies (a force `λ` at
+/// point `p` is the wrench `(λ, p × λ)` about the world origin), which is `J_cᵀ λ_c`.
+#[allow(clippy::too_many_arguments)]
+pub fn contact_dynamics_residual<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    u: &[T],
+    lambda: &[T],
+) -> Vec<T> {
+    let dim = crate::force_dim(model);
+    forward_kinematics(model, data, q);
+    let mut fext = vec![Force::zero(); model.nbodies()];
+    for (c, point) in contacts.iter().enumerate() {
+        let (body, local) = point.on_body(model);
+        let Some(b) = body else { continue };
+        let x = data.body_placements[b];
+        let p = x.act_point(&Vec3::new(
+            T::from_f64(local.x()),
+            T::from_f64(local.y()),
+            T::from_f64(local.z()),
+        ));
+        let f = world_force(&lambda[c * dim..(c + 1) * dim], dim);
+        let world = Force::new(f, p.cross(&f));
+        let body_force = x.inv_act_force(&world);
+        fext[b] = Force::new(fext[b].lin + body_force.lin, fext[b].ang + body_force.ang);
+    }
+    let tau = rnea_with_external_forces(model, data, q, v, a, &fext).to_vec();
+    let mut r = tau;
+    for (i, &dof) in model.actuated_dofs().iter().enumerate() {
+        r[dof] -= u[i];
+    }
+    r
+}
+
+/// World positions of the contact points at `q` (3 components each).
+pub fn contact_positions<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+) -> Vec<Vec3<T>> {
+    forward_kinematics(model, data, q);
+    contacts
+        .iter()
+        .map(|point| {
+            let (body, local) = point.on_body(model);
+            let l = Vec3::new(
+                T::from_f64(local.x()),
+                T::from_f64(local.y()),
+                T::from_f64(local.z()),
+            );
+            match body {
+                Some(b) => data.body_placements[b].act_point(&l),
+                None => l,
+            }
+        })
+        .collect()
+}
+
+/// The friction-cone rows `A_λ λ <= 0` of Eq 8 for one contact force, without the row
+/// `−λ_z <= 0` (a variable bound): planar `[λ_x − μ λ_z, −λ_x − μ λ_z]`; in 3D the pyramid
+/// inscribed in the cone, `±λ_x − μ/√2 λ_z`, `±λ_y − μ/√2 λ_z` (conservative: every force it
+/// admits is inside the true cone).
+pub fn friction_cone<T: Real>(lambda: &[T], mu: f64) -> Vec<T> {
+    if lambda.len() == 2 {
+        let m = T::from_f64(mu) * lambda[1];
+        vec![lambda[0] - m, -lambda[0] - m]
+    } else {
+        let m = T::from_f64(mu / std::f64::consts::SQRT_2) * lambda[2];
+        vec![lambda[0] - m, -lambda[0] - m, lambda[1] - m, -lambda[1] - m]
+    }
+}

@@ -1,0 +1,39 @@
+//! Collocation schemes written as terms.
+
+use crate::layout::{Block, Layout};
+use crate::term::Term;
+use sturdy_spatial::Real;
+
+/// First-order trapezoidal defect between knots k and k+1 for `ẏ = ẏ_block` (Eq 5 of the
+/// thesis, Appendix A): `y_{k+1} − y_k − h/2 (ẏ_k + ẏ_{k+1}) = 0`, with the time step `h` as the
+/// term's one parameter. With `(q, v)` and `(v, a)` it is the implicit-dynamics transcription;
+/// `y` and `ẏ` must have the same size.
+pub fn trapezoidal_defect(name: &str, layout: &Layout, y: Block, ydot: Block) -> Term {
+    assert_eq!(layout.size(y), layout.size(ydot), "{name}: sizes differ");
+    Term::trace(
+        name,
+        layout,
+        &[(0, y), (0, ydot), (1, y), (1, ydot)],
+        1,
+        |b, p| {
+            let half = p[0] * Real::from_f64(0.5);
+            (0..b[0].len())
+                .map(|i| b[2][i] - b[0][i] - half * (b[1][i] + b[3][i]))
+                .collect()
+        },
+    )
+}
+
+/// `g(y_{k+1}) − g(y_k)` for a function `g` of one block: holds `g` constant between
+/// consecutive knots (a stance point that must not move, Sec II-B: the position-level
+/// replacement of the velocity rows of Eq 7b, which let a point creep under trapezoidal
+/// collocation).
+pub fn hold_difference<F>(name: &str, layout: &Layout, y: Block, g: F) -> Term
+where
+    F: Fn(&[sturdy_ad::Var]) -> Vec<sturdy_ad::Var>,
+{
+    Term::trace(name, layout, &[(0, y), (1, y)], 0, |b, _| {
+        let (a, c) = (g(b[0]), g(b[1]));
+        c.iter().zip(&a).map(|(&c, &a)| c - a).collect()
+    })
+}

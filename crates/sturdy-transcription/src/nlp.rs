@@ -1,0 +1,616 @@
+//! The builder ([`Transcription`]) and the assembled problem ([`TrajectoryNlp`]).
+
+use crate::layout::{Block, Layout};
+use crate::term::{Term, TermId};
+use std::time::Instant;
+use sturdy_ad::Workspace;
+use sturdy_nlp::{EvalError, Problem};
+
+/// A term used at a list of base knots.
+#[derive(Clone, Debug)]
+struct Set {
+    term: usize,
+    knots: Vec<usize>,
+    /// `n_params` values per knot.
+    params: Vec<f64>,
+    /// Constraint bounds, `n_out` per knot (constraints only).
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Cost factor per knot (costs only).
+    scale: Vec<f64>,
+}
+
+/// Variable bounds and starting values of one block, `knots × size`.
+#[derive(Clone, Debug)]
+struct BlockValues {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    guess: Vec<f64>,
+}
+
+/// The multi-stage NLP under construction: blocks, terms, and where each term applies.
+pub struct Transcription {
+    layout: Layout,
+    values: Vec<BlockValues>,
+    terms: Vec<Term>,
+    constraints: Vec<Set>,
+    costs: Vec<Set>,
+}
+
+impl Transcription {
+    /// An empty transcription over `knots` knots.
+    pub fn new(knots: usize) -> Transcription {
+        Transcription {
+            layout: Layout::new(knots),
+            values: Vec::new(),
+            terms: Vec::new(),
+            constraints: Vec::new(),
+            costs: Vec::new(),
+        }
+    }
+    /// The variable layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    /// Adds a block of `size` variables per knot, unbounded, starting at 0.
+    pub fn add_block(&mut self, name: &str, size: usize) -> Block {
+        let b = self.layout.add_block(name, size);
+        let len = size * self.layout.knots();
+        self.values.push(BlockValues {
+            lower: vec![f64::NEG_INFINITY; len],
+            upper: vec![f64::INFINITY; len],
+            guess: vec![0.0; len],
+        });
+        b
+    }
+    /// Registers a term.
+    pub fn add_term(&mut self, term: Term) -> TermId {
+        self.terms.push(term);
+        TermId(self.terms.len() - 1)
+    }
+    /// The term registered as `id`.
+    pub fn term(&self, id: TermId) -> &Term {
+        &self.terms[id.0]
+    }
+    /// Uses `term` as constraints at the base knots `knots`, with parameters `params(k)` and
+    /// bounds `bounds(k) = (lower, upper)` per output.
+    pub fn add_constraints(
+        &mut self,
+        term: TermId,
+        knots: &[usize],
+        params: impl Fn(usize) -> Vec<f64>,
+        bounds: impl Fn(usize) -> (Vec<f64>, Vec<f64>),
+    ) {
+        let t = &self.terms[term.0];
+        let mut set = Set {
+            term: term.0,
+            knots: knots.to_vec(),
+            params: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+            scale: Vec::new(),
+        };
+        for &k in knots {
+            assert!(k + t.span() < self.layout.knots(), "{}: knot {k}", t.name);
+            let p = params(k);
+            assert_eq!(p.len(), t.n_params, "{}: parameters", t.name);
+            set.params.extend(p);
+            let (l, u) = bounds(k);
+            assert!(
+                l.len() == t.n_out && u.len() == t.n_out,
+                "{}: bounds",
+                t.name
+            );
+            set.lower.extend(l);
+            set.upper.extend(u);
+        }
+        if !knots.is_empty() {
+            self.constraints.push(set);
+        }
+    }
+    /// Adds `Σ_k scale(k) · term(k, params(k))` to the objective; `term` must have one output.
+    pub fn add_cost(
+        &mut self,
+        term: TermId,
+        knots: &[usize],
+        params: impl Fn(usize) -> Vec<f64>,
+        scale: impl Fn(usize) -> f64,
+    ) {
+        let t = &self.terms[term.0];
+        assert_eq!(t.n_out, 1, "{}: a cost has one output", t.name);
+        let mut set = Set {
+            term: term.0,
+            knots: knots.to_vec(),
+            params: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+            scale: Vec::new(),
+        };
+        for &k in knots {
+            assert!(k + t.span() < self.layout.knots(), "{}: knot {k}", t.name);
+            let p = params(k);
+            assert_eq!(p.len(), t.n_params, "{}: parameters", t.name);
+            set.params.extend(p);
+            set.scale.push(scale(k));
+        }
+        if !knots.is_empty() {
+            self.costs.push(set);
+        }
+    }
+    /// Bounds of block `b` at knot `k`.
+    pub fn set_bounds(&mut self, b: Block, k: usize, lower: &[f64], upper: &[f64]) {
+        let s = self.layout.size(b);
+        let v = &mut self.values[b.0];
+        v.lower[k * s..(k + 1) * s].copy_from_slice(lower);
+        v.upper[k * s..(k + 1) * s].copy_from_slice(upper);
+    }
+    /// Bounds of one component of block `b` at knot `k`.
+    pub fn set_bound(&mut self, b: Block, k: usize, i: usize, lower: f64, upper: f64) {
+        let s = self.layout.size(b);
+        let v = &mut self.values[b.0];
+        v.lower[k * s + i] = lower;
+        v.upper[k * s + i] = upper;
+    }
+    /// The bounds of block `b` at knot `k`.
+    pub fn bounds(&self, b: Block, k: usize) -> (&[f64], &[f64]) {
+        let s = self.layout.size(b);
+        let v = &self.values[b.0];
+        (&v.lower[k * s..(k + 1) * s], &v.upper[k * s..(k + 1) * s])
+    }
+    /// Fixes block `b` at knot `k` to `values` (both bounds; the solver treats it as a
+    /// parameter).
+    pub fn fix(&mut self, b: Block, k: usize, values: &[f64]) {
+        self.set_bounds(b, k, values, values);
+        self.set_guess(b, k, values);
+    }
+    /// Starting values of block `b` at knot `k`.
+    pub fn set_guess(&mut self, b: Block, k: usize, values: &[f64]) {
+        let s = self.layout.size(b);
+        self.values[b.0].guess[k * s..(k + 1) * s].copy_from_slice(values);
+    }
+    /// The starting values of block `b` at knot `k`.
+    pub fn guess(&self, b: Block, k: usize) -> &[f64] {
+        let s = self.layout.size(b);
+        &self.values[b.0].guess[k * s..(k + 1) * s]
+    }
+    /// Number of constraint rows.
+    pub fn num_constraints(&self) -> usize {
+        self.constraints
+            .iter()
+            .map(|s| s.knots.len() * self.terms[s.term].n_out)
+            .sum()
+    }
+
+    /// Lays the terms out as one sparse NLP: global indices, patterns and buffers, once.
+    pub fn build(self) -> TrajectoryNlp {
+        let n = self.layout.num_variables();
+        let mut x_l = vec![0.0; n];
+        let mut x_u = vec![0.0; n];
+        let mut x0 = vec![0.0; n];
+        for b in self.layout.blocks() {
+            let s = self.layout.size(b);
+            let v = &self.values[b.0];
+            for k in 0..self.layout.knots() {
+                let r = self.layout.range(k, b);
+                x_l[r.clone()].copy_from_slice(&v.lower[k * s..(k + 1) * s]);
+                x_u[r.clone()].copy_from_slice(&v.upper[k * s..(k + 1) * s]);
+                x0[r].copy_from_slice(&v.guess[k * s..(k + 1) * s]);
+            }
+        }
+        // A guess outside fixed or finite bounds is moved into them.
+        for i in 0..n {
+            x0[i] = x0[i].clamp(x_l[i].min(x_u[i]), x_u[i].max(x_l[i]));
+        }
+        let indices = |set: &Set| -> Vec<usize> {
+            let t = &self.terms[set.term];
+            let mut idx = Vec::with_capacity(set.knots.len() * t.n_in);
+            for &k in &set.knots {
+                for &(off, b) in &t.inputs {
+                    idx.extend(self.layout.range(k + off, b));
+                }
+            }
+            idx
+        };
+        let (mut jac_pattern, mut hess_pattern) = (Vec::new(), Vec::new());
+        let (mut g_l, mut g_u) = (Vec::new(), Vec::new());
+        let mut evals = Vec::new();
+        let mut row = 0;
+        for (si, set) in self.constraints.iter().enumerate() {
+            let t = &self.terms[set.term];
+            let idx = indices(set);
+            let (jac0, hess0) = (jac_pattern.len(), hess_pattern.len());
+            for (i, _) in set.knots.iter().enumerate() {
+                let local = &idx[i * t.n_in..(i + 1) * t.n_in];
+                for &(r, c) in &t.jacobian.pattern {
+                    jac_pattern.push((row + i * t.n_out + r, local[c]));
+                }
+                for &(r, c) in &t.hessian.pattern {
+                    let (a, b) = (local[r], local[c]);
+                    hess_pattern.push((a.max(b), a.min(b)));
+                }
+            }
+            g_l.extend(&set.lower);
+            g_u.extend(&set.upper);
+            evals.push(SetEval {
+                set: si,
+                term: set.term,
+                idx,
+                row0: row,
+                jac0,
+                hess0,
+            });
+            row += set.knots.len() * t.n_out;
+        }
+        let mut cost_evals = Vec::new();
+        let mut grad_pattern = Vec::new();
+        for (si, set) in self.costs.iter().enumerate() {
+            let t = &self.terms[set.term];
+            let idx = indices(set);
+            let (jac0, hess0) = (grad_pattern.len(), hess_pattern.len());
+            for (i, _) in set.knots.iter().enumerate() {
+                let local = &idx[i * t.n_in..(i + 1) * t.n_in];
+                for &(_, c) in &t.jacobian.pattern {
+                    grad_pattern.push(local[c]);
+                }
+                for &(r, c) in &t.hessian.pattern {
+                    let (a, b) = (local[r], local[c]);
+                    hess_pattern.push((a.max(b), a.min(b)));
+                }
+            }
+            cost_evals.push(SetEval {
+                set: si,
+                term: set.term,
+                idx,
+                row0: 0,
+                jac0,
+                hess0,
+            });
+        }
+        let max_in = evals
+            .iter()
+            .chain(&cost_evals)
+            .map(|e| e.idx.len())
+            .max()
+            .unwrap_or(0);
+        let max_p = self
+            .constraints
+            .iter()
+            .chain(&self.costs)
+            .map(|s| {
+                let t = &self.terms[s.term];
+                s.knots.len() * (t.n_params + t.n_out)
+            })
+            .max()
+            .unwrap_or(0);
+        let max_out = self
+            .constraints
+            .iter()
+            .chain(&self.costs)
+            .map(|s| {
+                let t = &self.terms[s.term];
+                s.knots.len()
+                    * t.value
+                        .n_outputs()
+                        .max(t.hessian.pattern.len())
+                        .max(t.jacobian.pattern.len())
+            })
+            .max()
+            .unwrap_or(0);
+        let workspaces = self
+            .terms
+            .iter()
+            .map(|t| {
+                (
+                    t.value.workspace(),
+                    t.jacobian.tape.workspace(),
+                    t.hessian.tape.workspace(),
+                )
+            })
+            .collect();
+        let stats = self
+            .terms
+            .iter()
+            .map(|t| TermStats {
+                name: t.name.clone(),
+                rows: 0,
+                instances: 0,
+            })
+            .collect();
+        let mut nlp = TrajectoryNlp {
+            m: row,
+            n,
+            x_l,
+            x_u,
+            g_l,
+            g_u,
+            x0,
+            jac_pattern,
+            hess_pattern,
+            grad_pattern,
+            evals,
+            cost_evals,
+            workspaces,
+            xs: vec![0.0; max_in],
+            ps: vec![0.0; max_p],
+            out: vec![0.0; max_out],
+            eval_time: 0.0,
+            stats,
+            tr: self,
+        };
+        for e in &nlp.evals {
+            let set = &nlp.tr.constraints[e.set];
+            let s = &mut nlp.stats[e.term];
+            s.instances += set.knots.len();
+            s.rows += set.knots.len() * nlp.tr.terms[e.term].n_out;
+        }
+        for e in &nlp.cost_evals {
+            nlp.stats[e.term].instances += nlp.tr.costs[e.set].knots.len();
+        }
+        nlp
+    }
+}
+
+/// How a term is used in the assembled problem.
+#[derive(Clone, Debug)]
+pub struct TermStats {
+    /// The term's name.
+    pub name: String,
+    /// Constraint rows it contributes.
+    pub rows: usize,
+    /// Knots it is evaluated at.
+    pub instances: usize,
+}
+
+/// Where one set's values go in the global vectors.
+struct SetEval {
+    set: usize,
+    term: usize,
+    /// Global variable index of each local input, instance after instance.
+    idx: Vec<usize>,
+    row0: usize,
+    /// First entry in the Jacobian (or gradient) and Hessian value arrays.
+    jac0: usize,
+    hess0: usize,
+}
+
+/// The transcribed NLP: a [`sturdy_nlp::Problem`] evaluating every term at every knot where it
+/// applies, from tapes, without allocation.
+pub struct TrajectoryNlp {
+    tr: Transcription,
+    n: usize,
+    m: usize,
+    x_l: Vec<f64>,
+    x_u: Vec<f64>,
+    g_l: Vec<f64>,
+    g_u: Vec<f64>,
+    x0: Vec<f64>,
+    jac_pattern: Vec<(usize, usize)>,
+    hess_pattern: Vec<(usize, usize)>,
+    /// Global variable of each gradient entry of the cost sets.
+    grad_pattern: Vec<usize>,
+    evals: Vec<SetEval>,
+    cost_evals: Vec<SetEval>,
+    workspaces: Vec<(Workspace, Workspace, Workspace)>,
+    xs: Vec<f64>,
+    ps: Vec<f64>,
+    out: Vec<f64>,
+    eval_time: f64,
+    stats: Vec<TermStats>,
+}
+
+fn finite(v: &[f64], what: &str) -> Result<(), EvalError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(EvalError(format!("{what} is not finite")))
+    }
+}
+
+impl TrajectoryNlp {
+    /// The transcription it was built from (layout, terms).
+    pub fn transcription(&self) -> &Transcription {
+        &self.tr
+    }
+    /// The variable layout.
+    pub fn layout(&self) -> &Layout {
+        &self.tr.layout
+    }
+    /// Per term: rows and knots.
+    pub fn term_stats(&self) -> &[TermStats] {
+        &self.stats
+    }
+    /// Seconds spent evaluating tapes so far.
+    pub fn eval_time(&self) -> f64 {
+        self.eval_time
+    }
+    /// Replaces the starting point (e.g. with an earlier solution).
+    pub fn set_initial_point(&mut self, x: &[f64]) {
+        self.x0.copy_from_slice(x);
+    }
+    /// Constraint bounds `(g_L, g_U)`.
+    pub fn constraint_bounds(&self) -> (&[f64], &[f64]) {
+        (&self.g_l, &self.g_u)
+    }
+    /// Variable bounds `(x_L, x_U)`.
+    pub fn variable_bounds(&self) -> (&[f64], &[f64]) {
+        (&self.x_l, &self.x_u)
+    }
+    /// Non-zeros of the constraint Jacobian and of the Hessian's lower triangle (duplicates
+    /// included; the KKT assembly sums them).
+    pub fn nnz(&self) -> (usize, usize) {
+        (self.jac_pattern.len(), self.hess_pattern.len())
+    }
+
+    /// Gathers the inputs of one set into `xs`, its parameters (and `weights`, for the Hessian)
+    /// into `ps`.
+    fn gather(&mut self, constraint: bool, e: usize, x: &[f64]) -> (usize, usize) {
+        let (ev, set) = if constraint {
+            (&self.evals[e], &self.tr.constraints[e])
+        } else {
+            (&self.cost_evals[e], &self.tr.costs[e])
+        };
+        for (dst, &i) in self.xs.iter_mut().zip(&ev.idx) {
+            *dst = x[i];
+        }
+        (ev.idx.len(), set.knots.len())
+    }
+}
+
+impl Problem for TrajectoryNlp {
+    fn num_variables(&self) -> usize {
+        self.n
+    }
+    fn num_constraints(&self) -> usize {
+        self.m
+    }
+    fn bounds(&self, x_l: &mut [f64], x_u: &mut [f64], g_l: &mut [f64], g_u: &mut [f64]) {
+        x_l.copy_from_slice(&self.x_l);
+        x_u.copy_from_slice(&self.x_u);
+        g_l.copy_from_slice(&self.g_l);
+        g_u.copy_from_slice(&self.g_u);
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.x0);
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        let t0 = Instant::now();
+        let mut f = 0.0;
+        for e in 0..self.cost_evals.len() {
+            let (ni, count) = self.gather(false, e, x);
+            let ev = &self.cost_evals[e];
+            let set = &self.tr.costs[e];
+            let term = &self.tr.terms[ev.term];
+            let ws = &mut self.workspaces[ev.term].0;
+            term.value
+                .eval_many(ws, &self.xs[..ni], &set.params, &mut self.out[..count]);
+            f += self.out[..count]
+                .iter()
+                .zip(&set.scale)
+                .map(|(v, s)| v * s)
+                .sum::<f64>();
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+        if f.is_finite() {
+            Ok(f)
+        } else {
+            Err(EvalError("objective is not finite".into()))
+        }
+    }
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        let t0 = Instant::now();
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        for e in 0..self.cost_evals.len() {
+            let (ni, count) = self.gather(false, e, x);
+            let ev = &self.cost_evals[e];
+            let set = &self.tr.costs[e];
+            let term = &self.tr.terms[ev.term];
+            let nnz = term.jacobian.pattern.len();
+            let ws = &mut self.workspaces[ev.term].1;
+            term.jacobian.tape.eval_many(
+                ws,
+                &self.xs[..ni],
+                &set.params,
+                &mut self.out[..count * nnz],
+            );
+            for i in 0..count {
+                for j in 0..nnz {
+                    let g = self.grad_pattern[ev.jac0 + i * nnz + j];
+                    grad[g] += set.scale[i] * self.out[i * nnz + j];
+                }
+            }
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+        finite(grad, "objective gradient")
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        let t0 = Instant::now();
+        for e in 0..self.evals.len() {
+            let (ni, count) = self.gather(true, e, x);
+            let ev = &self.evals[e];
+            let set = &self.tr.constraints[e];
+            let term = &self.tr.terms[ev.term];
+            let rows = count * term.n_out;
+            let ws = &mut self.workspaces[ev.term].0;
+            term.value.eval_many(
+                ws,
+                &self.xs[..ni],
+                &set.params,
+                &mut g[ev.row0..ev.row0 + rows],
+            );
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+        finite(g, "constraints")
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        self.jac_pattern.clone()
+    }
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let t0 = Instant::now();
+        for e in 0..self.evals.len() {
+            let (ni, count) = self.gather(true, e, x);
+            let ev = &self.evals[e];
+            let set = &self.tr.constraints[e];
+            let term = &self.tr.terms[ev.term];
+            let nnz = count * term.jacobian.pattern.len();
+            let ws = &mut self.workspaces[ev.term].1;
+            term.jacobian.tape.eval_many(
+                ws,
+                &self.xs[..ni],
+                &set.params,
+                &mut values[ev.jac0..ev.jac0 + nnz],
+            );
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+        finite(values, "constraint Jacobian")
+    }
+    fn hessian_pattern(&self) -> Vec<(usize, usize)> {
+        self.hess_pattern.clone()
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let t0 = Instant::now();
+        for constraint in [true, false] {
+            let sets = if constraint {
+                self.evals.len()
+            } else {
+                self.cost_evals.len()
+            };
+            for e in 0..sets {
+                let (ni, count) = self.gather(constraint, e, x);
+                let (ev, set) = if constraint {
+                    (&self.evals[e], &self.tr.constraints[e])
+                } else {
+                    (&self.cost_evals[e], &self.tr.costs[e])
+                };
+                let term = &self.tr.terms[ev.term];
+                let (np, no) = (term.n_params, term.n_out);
+                let stride = np + no;
+                for i in 0..count {
+                    let p = &mut self.ps[i * stride..(i + 1) * stride];
+                    p[..np].copy_from_slice(&set.params[i * np..(i + 1) * np]);
+                    if constraint {
+                        let r = ev.row0 + i * no;
+                        p[np..].copy_from_slice(&lambda[r..r + no]);
+                    } else {
+                        p[np] = sigma * set.scale[i];
+                    }
+                }
+                let nnz = count * term.hessian.pattern.len();
+                let ws = &mut self.workspaces[ev.term].2;
+                term.hessian.tape.eval_many(
+                    ws,
+                    &self.xs[..ni],
+                    &self.ps[..count * stride],
+                    &mut values[ev.hess0..ev.hess0 + nnz],
+                );
+            }
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+        finite(values, "Lagrangian Hessian")
+    }
+}
