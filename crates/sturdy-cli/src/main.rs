@@ -1,6 +1,8 @@
 //! The `sturdy` command line.
 
 mod inspect;
+mod plots;
+mod solve;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -27,6 +29,30 @@ enum Command {
         /// Floating base to add under the URDF's root link.
         #[arg(long, value_enum, default_value_t = Base::None)]
         base: Base,
+    },
+    /// Solve a task file: print the solver log and a summary, write result.json,
+    /// trajectory.csv and plots.
+    Solve {
+        /// The task file (RON).
+        task: PathBuf,
+        /// Output folder (default: results/<task name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Skip the plots.
+        #[arg(long)]
+        no_plots: bool,
+        /// Solver backend: sturdy (default) or, when built with the `ripopt` feature, ripopt.
+        #[arg(long, default_value = "sturdy")]
+        backend: String,
+    },
+    /// Validate a task file without solving: print the resolved schedule and the NLP's size.
+    Check {
+        /// The task file (RON).
+        task: PathBuf,
+        /// Also write the NLP (terms as expression graphs, instances, bounds) as JSON, for
+        /// rebuilding it in another tool (crates/sturdy-transcription/benches/casadi_ipopt.py).
+        #[arg(long)]
+        export: Option<PathBuf>,
     },
 }
 
@@ -63,10 +89,19 @@ fn main() -> ExitCode {
         .format_timestamp(None)
         .init();
     let result = match cli.command {
-        Command::Inspect { urdf, base } => inspect::run(&urdf, base.into()),
+        Command::Inspect { urdf, base } => inspect::run(&urdf, base.into()).map(|()| true),
+        Command::Solve {
+            task,
+            out,
+            no_plots,
+            backend,
+        } => solve::solve(&task, out, !no_plots, &backend),
+        Command::Check { task, export } => solve::check(&task, export.as_deref()).map(|()| true),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        // A solve that did not converge: its results are written, the exit code says so.
+        Ok(false) => ExitCode::from(2),
         Err(message) => {
             eprintln!("error: {message}");
             ExitCode::FAILURE

@@ -1,7 +1,10 @@
 //! The contact dynamics and kinematics, generic over `Real`.
 
 use crate::point::ContactPoint;
-use sturdy_dynamics::{forward_kinematics, rnea_with_external_forces, Data};
+use sturdy_dynamics::{
+    forward_kinematics, forward_kinematics_motion, frame_acceleration, frame_placement,
+    frame_velocity, rnea_with_external_forces, Data,
+};
 use sturdy_model::Model;
 use sturdy_spatial::{Force, Real, Vec3};
 
@@ -92,4 +95,57 @@ pub fn friction_cone<T: Real>(lambda: &[T], mu: f64) -> Vec<T> {
         let m = T::from_f64(mu / std::f64::consts::SQRT_2) * lambda[2];
         vec![lambda[0] - m, -lambda[0] - m, lambda[1] - m, -lambda[1] - m]
     }
+}
+
+/// World velocities of the contact points at `(q, v)` (3 components each): the frame
+/// origin's velocity plus `ω × (R offset)`.
+pub fn contact_velocities<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    v: &[T],
+) -> Vec<Vec3<T>> {
+    let zero = vec![T::zero(); model.nv];
+    forward_kinematics_motion(model, data, q, v, &zero);
+    contacts
+        .iter()
+        .map(|point| {
+            let m = frame_velocity(model, data, point.frame);
+            let x = frame_placement(model, data, point.frame);
+            let o = x.rot.mul_vec(&Vec3::new(
+                T::from_f64(point.offset[0]),
+                T::from_f64(point.offset[1]),
+                T::from_f64(point.offset[2]),
+            ));
+            m.lin + m.ang.cross(&o)
+        })
+        .collect()
+}
+
+/// World accelerations of the contact points at `(q, v, a)` (3 components each): the frame
+/// origin's classical acceleration plus `α × r + ω × (ω × r)` for the offset `r = R offset`.
+pub fn contact_accelerations<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    v: &[T],
+    a: &[T],
+) -> Vec<Vec3<T>> {
+    forward_kinematics_motion(model, data, q, v, a);
+    contacts
+        .iter()
+        .map(|point| {
+            let vel = frame_velocity(model, data, point.frame);
+            let acc = frame_acceleration(model, data, point.frame);
+            let x = frame_placement(model, data, point.frame);
+            let r = x.rot.mul_vec(&Vec3::new(
+                T::from_f64(point.offset[0]),
+                T::from_f64(point.offset[1]),
+                T::from_f64(point.offset[2]),
+            ));
+            acc.lin + acc.ang.cross(&r) + vel.ang.cross(&vel.ang.cross(&r))
+        })
+        .collect()
 }

@@ -1143,6 +1143,10 @@ fn solve_inner(
             if let Ok(f_trial) = trial {
                 let theta_t = norm_1(&c_trial);
                 let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+                log::trace!(
+                    "  trial α = {alpha:.3e}: θ {theta:.6e} -> {theta_t:.6e}, φ {phi:.10e} -> {phi_t:.10e} (∇φᵀd = {grad_phi_d:.3e}, filter of {})",
+                    filter.len()
+                );
                 if let Some(augment) = acceptable(theta_t, phi_t, alpha, &filter) {
                     accepted = Some((f_trial, augment));
                     break;

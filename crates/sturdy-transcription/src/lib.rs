@@ -42,6 +42,7 @@
 #![warn(missing_docs)]
 
 mod collocation;
+mod export;
 mod layout;
 mod nlp;
 mod term;

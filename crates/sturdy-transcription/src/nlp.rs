@@ -8,16 +8,16 @@ use sturdy_nlp::{EvalError, Problem};
 
 /// A term used at a list of base knots.
 #[derive(Clone, Debug)]
-struct Set {
-    term: usize,
-    knots: Vec<usize>,
+pub(crate) struct Set {
+    pub(crate) term: usize,
+    pub(crate) knots: Vec<usize>,
     /// `n_params` values per knot.
-    params: Vec<f64>,
+    pub(crate) params: Vec<f64>,
     /// Constraint bounds, `n_out` per knot (constraints only).
-    lower: Vec<f64>,
-    upper: Vec<f64>,
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
     /// Cost factor per knot (costs only).
-    scale: Vec<f64>,
+    pub(crate) scale: Vec<f64>,
 }
 
 /// Variable bounds and starting values of one block, `knots × size`.
@@ -32,9 +32,9 @@ struct BlockValues {
 pub struct Transcription {
     layout: Layout,
     values: Vec<BlockValues>,
-    terms: Vec<Term>,
-    constraints: Vec<Set>,
-    costs: Vec<Set>,
+    pub(crate) terms: Vec<Term>,
+    pub(crate) constraints: Vec<Set>,
+    pub(crate) costs: Vec<Set>,
 }
 
 impl Transcription {
@@ -362,11 +362,11 @@ pub struct TermStats {
 }
 
 /// Where one set's values go in the global vectors.
-struct SetEval {
+pub(crate) struct SetEval {
     set: usize,
     term: usize,
     /// Global variable index of each local input, instance after instance.
-    idx: Vec<usize>,
+    pub(crate) idx: Vec<usize>,
     row0: usize,
     /// First entry in the Jacobian (or gradient) and Hessian value arrays.
     jac0: usize,
@@ -388,8 +388,8 @@ pub struct TrajectoryNlp {
     hess_pattern: Vec<(usize, usize)>,
     /// Global variable of each gradient entry of the cost sets.
     grad_pattern: Vec<usize>,
-    evals: Vec<SetEval>,
-    cost_evals: Vec<SetEval>,
+    pub(crate) evals: Vec<SetEval>,
+    pub(crate) cost_evals: Vec<SetEval>,
     workspaces: Vec<(Workspace, Workspace, Workspace)>,
     xs: Vec<f64>,
     ps: Vec<f64>,
@@ -439,6 +439,27 @@ impl TrajectoryNlp {
     /// included; the KKT assembly sums them).
     pub fn nnz(&self) -> (usize, usize) {
         (self.jac_pattern.len(), self.hess_pattern.len())
+    }
+
+    /// What constraint row `r` is: (term name, base knot, output of the term).
+    pub fn describe_row(&self, r: usize) -> Option<(&str, usize, usize)> {
+        let e = self.evals.iter().rev().find(|e| e.row0 <= r)?;
+        let set = &self.tr.constraints[e.set];
+        let term = &self.tr.terms[e.term];
+        let i = (r - e.row0) / term.n_out;
+        let knot = *set.knots.get(i)?;
+        Some((&term.name, knot, (r - e.row0) % term.n_out))
+    }
+
+    /// What variable `i` is: (block name, knot, component).
+    pub fn describe_variable(&self, i: usize) -> (&str, usize, usize) {
+        let layout = &self.tr.layout;
+        let k = i / layout.stride();
+        let b = layout
+            .blocks()
+            .find(|&b| layout.range(k, b).contains(&i))
+            .expect("every variable is in a block");
+        (layout.name(b), k, i - layout.range(k, b).start)
     }
 
     /// Gathers the inputs of one set into `xs`, its parameters (and `weights`, for the Hessian)

@@ -20,6 +20,8 @@ pub struct Term {
     pub(crate) value: Tape,
     pub(crate) jacobian: SparseTape,
     pub(crate) hessian: SparseTape,
+    /// The traced function (for export).
+    pub(crate) function: Function,
 }
 
 impl Term {
@@ -52,6 +54,7 @@ impl Term {
             value: fun.tape(),
             jacobian: fun.jacobian(),
             hessian: fun.lagrangian_hessian(),
+            function: fun,
         }
     }
     /// The term's name.

@@ -1,0 +1,140 @@
+//! `sturdy solve` and `sturdy check`.
+
+use std::path::{Path, PathBuf};
+use sturdy_nlp::Backend;
+use sturdy_task::{load_task, solve_task_with, verify, write_files, ResolvedTask, ResultFile};
+
+/// The default output folder of a task: `results/<task name>`.
+fn default_out(task: &ResolvedTask) -> PathBuf {
+    PathBuf::from("results").join(&task.task.name)
+}
+
+/// Prints the resolved schedule: one line per contact, `#` in stance, `.` in swing.
+fn print_schedule(task: &ResolvedTask) {
+    let n = task.times.len();
+    println!(
+        "schedule ({} knots, {:.4} s apart; # stance, . swing):",
+        n,
+        task.h(0)
+    );
+    for (c, p) in task.contacts.iter().enumerate() {
+        let line: String = (0..n)
+            .map(|k| {
+                if task.schedule.in_stance(c, k) {
+                    '#'
+                } else {
+                    '.'
+                }
+            })
+            .collect();
+        println!("  {:<12} {line}", p.name);
+    }
+}
+
+pub fn check(path: &Path, export: Option<&Path>) -> Result<(), String> {
+    let task = load_task(path).map_err(|e| e.to_string())?;
+    println!(
+        "task \"{}\": robot {} (nq = {}, nv = {}, {} actuated), {} contacts, {} s",
+        task.task.name,
+        task.urdf_path.display(),
+        task.model.nq,
+        task.model.nv,
+        task.actuated.len(),
+        task.contacts.len(),
+        task.task.duration
+    );
+    print_schedule(&task);
+    let (nlp, _, setup) = sturdy_task::build(&task).map_err(|e| e.to_string())?;
+    let size = sturdy_task::nlp_size(&nlp);
+    println!(
+        "NLP: {} variables, {} constraints, Jacobian {} non-zeros, Hessian {} (built in {:.3} s)",
+        size.variables, size.constraints, size.jacobian_nnz, size.hessian_nnz, setup
+    );
+    if let Some(file) = export {
+        write_files(
+            file.parent().unwrap_or(Path::new(".")),
+            &[(
+                file.file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                nlp.export_json().into_bytes(),
+            )],
+        )
+        .map_err(|e| format!("{}: {e}", file.display()))?;
+        println!("NLP written to {}", file.display());
+    }
+    println!("terms:");
+    for t in nlp.term_stats() {
+        println!(
+            "  {:<24} {:>5} knots {:>6} rows",
+            t.name, t.instances, t.rows
+        );
+    }
+    Ok(())
+}
+
+fn backend(name: &str) -> Result<Backend, String> {
+    match name {
+        "sturdy" => Ok(Backend::Sturdy),
+        #[cfg(feature = "ripopt")]
+        "ripopt" => Ok(Backend::Ripopt),
+        other => Err(format!(
+            "--backend {other}: unknown backend (available: sturdy{})",
+            if cfg!(feature = "ripopt") {
+                ", ripopt"
+            } else {
+                "; build with --features ripopt for ripopt"
+            }
+        )),
+    }
+}
+
+pub fn solve(
+    path: &Path,
+    out: Option<PathBuf>,
+    plots: bool,
+    backend_name: &str,
+) -> Result<bool, String> {
+    let t0 = std::time::Instant::now();
+    let backend = backend(backend_name)?;
+    let task = load_task(path).map_err(|e| e.to_string())?;
+    let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;
+    let result = ResultFile::new(&task, &outcome);
+    let dir = out.unwrap_or_else(|| default_out(&task));
+    let mut files = vec![
+        (
+            "result.json".to_string(),
+            serde_json::to_vec_pretty(&result).map_err(|e| e.to_string())?,
+        ),
+        ("trajectory.csv".to_string(), result.csv().into_bytes()),
+    ];
+    let t_solved = t0.elapsed().as_secs_f64();
+    if plots {
+        files.extend(crate::plots::render(&task, &result).map_err(|e| format!("plotting: {e}"))?);
+    }
+    let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let check = verify(&task, &outcome.trajectory);
+    let stage = &outcome.stages[0];
+    println!(
+        "{}: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}",
+        task.task.name, stage.status, stage.iterations, stage.objective, stage.constraint_violation
+    );
+    println!(
+        "time: {:.3} s from reading the task to the results (set-up {:.3} s, solve {:.3} s: evaluations {:.3} s, linear algebra {:.3} s){}",
+        t_solved,
+        stage.setup_time,
+        stage.solve_time,
+        stage.eval_time,
+        stage.linalg_time,
+        if plots { format!("; plots {:.3} s", t0.elapsed().as_secs_f64() - t_solved) } else { String::new() }
+    );
+    println!(
+        "check (f64 dynamics): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
+        check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
+    );
+    println!("results in {}:", dir.display());
+    for w in &written {
+        println!("  {}", w.display());
+    }
+    Ok(outcome.converged())
+}

@@ -1,0 +1,114 @@
+//! Trajectories (one row of q, v, a, u, λ per knot) and the initial guess of a task.
+
+use crate::error::TaskError;
+use crate::resolve::ResolvedTask;
+use crate::schema::Guess;
+
+/// A trajectory at the knots.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Knot times.
+    pub t: Vec<f64>,
+    /// Coordinates per knot.
+    pub q: Vec<Vec<f64>>,
+    /// Velocities per knot.
+    pub v: Vec<Vec<f64>>,
+    /// Accelerations per knot.
+    pub a: Vec<Vec<f64>>,
+    /// Actuated torques per knot.
+    pub u: Vec<Vec<f64>>,
+    /// Contact forces per knot (`dim` per contact).
+    pub lambda: Vec<Vec<f64>>,
+}
+
+/// Linear interpolation of key poses at time `t` (held constant outside them).
+fn interpolate(poses: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
+    if t <= poses[0].0 {
+        return poses[0].1.clone();
+    }
+    for w in poses.windows(2) {
+        let ((t0, a), (t1, b)) = (&w[0], &w[1]);
+        if t <= *t1 {
+            let s = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+            return a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect();
+        }
+    }
+    poses[poses.len() - 1].1.clone()
+}
+
+/// The task's initial guess: from key poses (or all zeros), or from an earlier result.json.
+pub fn initial_guess(task: &ResolvedTask) -> Result<Trajectory, TaskError> {
+    match &task.task.guess {
+        Guess::Result(file) => {
+            let path = task
+                .path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(file);
+            crate::results::read_trajectory(&path, task)
+        }
+        Guess::Neutral => Ok(from_poses(task, &[(0.0, vec![0.0; task.model.nq])])),
+        Guess::Poses(poses) => {
+            let mut keys: Vec<(f64, Vec<f64>)> = poses
+                .iter()
+                .map(|p| {
+                    let mut q = vec![0.0; task.model.nq];
+                    for (name, &x) in &p.joints {
+                        if let Some(i) = task.q_names.iter().position(|n| n == name) {
+                            q[i] = x;
+                        }
+                    }
+                    (p.time, q)
+                })
+                .collect();
+            keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if keys.is_empty() {
+                keys.push((0.0, vec![0.0; task.model.nq]));
+            }
+            Ok(from_poses(task, &keys))
+        }
+    }
+}
+
+fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
+    let n = task.times.len();
+    let q: Vec<Vec<f64>> = task.times.iter().map(|&t| interpolate(keys, t)).collect();
+    // Velocities of the interpolation (central differences), accelerations zero.
+    let v: Vec<Vec<f64>> = (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            let dt = task.times[b] - task.times[a];
+            (0..task.model.nv)
+                .map(|i| {
+                    if dt > 0.0 {
+                        (q[b][i] - q[a][i]) / dt
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let dim = task.force_dim();
+    let weight = task.model.total_mass() * 9.81;
+    let lambda = (0..n)
+        .map(|k| {
+            let stance: Vec<usize> = (0..task.contacts.len())
+                .filter(|&c| task.schedule.in_stance(c, k))
+                .collect();
+            let mut l = vec![0.0; task.contacts.len() * dim];
+            for &c in &stance {
+                l[c * dim + dim - 1] = weight / stance.len() as f64;
+            }
+            l
+        })
+        .collect();
+    Trajectory {
+        t: task.times.clone(),
+        q,
+        v,
+        a: vec![vec![0.0; task.model.nv]; n],
+        u: vec![vec![0.0; task.actuated.len()]; n],
+        lambda,
+    }
+}

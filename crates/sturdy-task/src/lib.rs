@@ -1,0 +1,43 @@
+//! # sturdy-task
+//!
+//! Task files (RON) in, verified trajectories out. [`load_task`] reads and validates a task
+//! (every name checked against the robot, with the closest valid names on a typo) into a
+//! [`ResolvedTask`]; [`solve_task`] transcribes it (implicit inverse dynamics, first-order
+//! trapezoidal collocation, Eq 9 of the thesis) and solves it; [`ResultFile`] holds what is
+//! written to result.json and trajectory.csv; [`verify`] checks a trajectory with the f64
+//! dynamics, independently of the traced path.
+//!
+//! ```no_run
+//! let task = sturdy_task::load_task("tasks/stand_shift.ron").unwrap();
+//! let outcome = sturdy_task::solve_task(&task).unwrap();
+//! assert!(outcome.converged());
+//! let report = sturdy_task::verify(&task, &outcome.trajectory);
+//! println!("worst dynamics residual {:.1e}", report.dynamics);
+//! ```
+#![warn(missing_docs)]
+// `!(x > 0.0)` rejects NaN as well: the task validation wants exactly that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops over knots and contacts read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
+mod error;
+mod guess;
+mod resolve;
+mod results;
+mod schema;
+mod solve;
+mod transcribe;
+mod verify;
+
+pub use error::{closest, TaskError};
+pub use guess::{initial_guess, Trajectory};
+pub use resolve::{load_task, parse_task, resolve, ResolvedCondition, ResolvedTask};
+pub use results::{
+    read_trajectory, write_files, Columns, Named, ResolvedBounds, ResultFile, RobotInfo,
+};
+pub use schema::*;
+pub use solve::{
+    build, extract, nlp_size, solve_task, solve_task_with, NlpSize, Outcome, StageReport,
+};
+pub use transcribe::{transcribe, Blocks};
+pub use verify::{verify, Verification};

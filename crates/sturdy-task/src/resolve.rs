@@ -1,0 +1,382 @@
+//! Reading a task file and resolving its names against the robot: the [`ResolvedTask`].
+
+use crate::error::{closest, TaskError};
+use crate::schema::{Base, Condition, Conditions, ScheduleSpec, Task};
+use std::path::{Path, PathBuf};
+use sturdy_contact::{ContactPoint, Schedule, StanceInterval};
+use sturdy_model::{load_urdf_file, FloatingBase, Model, ModelOptions};
+
+/// A condition on coordinate `index` at the first or last knot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResolvedCondition {
+    /// Index in q.
+    pub index: usize,
+    /// The condition.
+    pub condition: Condition,
+}
+
+/// A task with every name resolved: the model, the contact points, the schedule per knot,
+/// the bounds per coordinate, ready to transcribe.
+#[derive(Clone, Debug)]
+pub struct ResolvedTask {
+    /// The task as read (defaults filled in).
+    pub task: Task,
+    /// The task file.
+    pub path: PathBuf,
+    /// The URDF file.
+    pub urdf_path: PathBuf,
+    /// FNV-1a 64 hash of the URDF's bytes (hex), to tie results to the model they came from.
+    pub urdf_hash: String,
+    /// The robot.
+    pub model: Model,
+    /// Contact points, in task order.
+    pub contacts: Vec<ContactPoint>,
+    /// Stance per contact and knot.
+    pub schedule: Schedule,
+    /// Knot times.
+    pub times: Vec<f64>,
+    /// Coordinate names (q).
+    pub q_names: Vec<String>,
+    /// Velocity names (v, a).
+    pub v_names: Vec<String>,
+    /// Actuated velocity indices and their names (u).
+    pub actuated: Vec<usize>,
+    /// Names of the actuated coordinates.
+    pub u_names: Vec<String>,
+    /// Position bounds per coordinate.
+    pub q_lower: Vec<f64>,
+    /// Position bounds per coordinate.
+    pub q_upper: Vec<f64>,
+    /// Velocity limit per velocity coordinate (symmetric).
+    pub v_limit: Vec<f64>,
+    /// Torque limit per actuated coordinate (symmetric).
+    pub u_limit: Vec<f64>,
+    /// Conditions at the first knot.
+    pub initial: Vec<ResolvedCondition>,
+    /// Conditions at the last knot.
+    pub final_: Vec<ResolvedCondition>,
+    /// Tracking terms as (coordinate index, target, weight).
+    pub track: Vec<(usize, f64, f64)>,
+}
+
+impl ResolvedTask {
+    /// Force components per contact (2 planar, 3 in 3D).
+    pub fn force_dim(&self) -> usize {
+        sturdy_contact::force_dim(&self.model)
+    }
+    /// Names of the contact-force components, `<contact>.<axis>`.
+    pub fn lambda_names(&self) -> Vec<String> {
+        let axes = sturdy_contact::force_axes(&self.model);
+        self.contacts
+            .iter()
+            .flat_map(|c| axes.iter().map(move |a| format!("{}.{a}", c.name)))
+            .collect()
+    }
+    /// The time step between knots `k` and `k + 1`.
+    pub fn h(&self, k: usize) -> f64 {
+        self.times[k + 1] - self.times[k]
+    }
+}
+
+/// FNV-1a, 64 bits.
+pub(crate) fn fnv1a(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Parses a task from RON text; `path` is used in messages and to resolve relative paths.
+pub fn parse_task(text: &str, path: &Path) -> Result<Task, TaskError> {
+    let options = ron::Options::default();
+    options
+        .from_str::<Task>(text)
+        .map_err(|e| TaskError::Syntax {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
+}
+
+/// Reads and resolves a task file.
+pub fn load_task(path: impl AsRef<Path>) -> Result<ResolvedTask, TaskError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let task = parse_task(&text, path)?;
+    resolve(task, path)
+}
+
+/// Resolves a parsed task (from a file at `path`, or built in code with `path` naming where
+/// relative paths start).
+pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
+    let p = path.to_path_buf();
+    let invalid = |place: &str, message: String| TaskError::Invalid {
+        path: p.clone(),
+        place: place.to_string(),
+        message,
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let urdf_path = dir.join(&task.robot.urdf);
+    let floating_base = match task.robot.floating_base {
+        Base::None => FloatingBase::None,
+        Base::PlanarXZ => FloatingBase::PlanarXZ,
+        Base::FreeFlyer => FloatingBase::FreeFlyer,
+    };
+    let model = load_urdf_file(&urdf_path, ModelOptions { floating_base }).map_err(|source| {
+        TaskError::Model {
+            path: p.clone(),
+            source,
+        }
+    })?;
+    let urdf_hash = fnv1a(&std::fs::read(&urdf_path).unwrap_or_default());
+    if model.nq != model.nv {
+        return Err(invalid(
+            "robot.floating_base",
+            "a free-flyer (quaternion) base is not supported by the trapezoidal q-defect yet; \
+             use a model whose coordinates are all scalar joints (planar, or a URDF with base joints)"
+                .into(),
+        ));
+    }
+    if task.knots < 2 {
+        return Err(invalid(
+            "knots",
+            format!("{} knots: at least 2 are needed", task.knots),
+        ));
+    }
+    if !(task.duration.is_finite() && task.duration > 0.0) {
+        return Err(invalid(
+            "duration",
+            format!("{} s must be positive", task.duration),
+        ));
+    }
+    if !(task.friction.is_finite() && task.friction > 0.0) {
+        return Err(invalid(
+            "friction",
+            format!("{} must be positive", task.friction),
+        ));
+    }
+    let times: Vec<f64> = (0..task.knots)
+        .map(|k| task.duration * k as f64 / (task.knots - 1) as f64)
+        .collect();
+    let q_names = model.configuration_names();
+    let v_names = model.velocity_names();
+    let actuated = model.actuated_dofs();
+    let u_names: Vec<String> = actuated.iter().map(|&i| v_names[i].clone()).collect();
+    let frame_names: Vec<String> = model.frames.iter().map(|f| f.name.clone()).collect();
+    let unknown =
+        |place: &str, what: &'static str, name: &str, valid: &[String]| TaskError::UnknownName {
+            path: p.clone(),
+            place: place.to_string(),
+            what,
+            name: name.to_string(),
+            candidates: closest(name, valid),
+        };
+    let q_index = |place: &str, name: &str| {
+        q_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| unknown(place, "joint coordinate", name, &q_names))
+    };
+
+    // Contacts.
+    let mut contacts = Vec::new();
+    for (i, c) in task.contacts.iter().enumerate() {
+        let frame = model.frame_index(&c.frame).ok_or_else(|| {
+            unknown(
+                &format!("contacts[{i}].frame"),
+                "frame",
+                &c.frame,
+                &frame_names,
+            )
+        })?;
+        if contacts.iter().any(|x: &ContactPoint| x.name == c.name) {
+            return Err(invalid(
+                &format!("contacts[{i}].name"),
+                format!("\"{}\" is used twice", c.name),
+            ));
+        }
+        contacts.push(ContactPoint {
+            name: c.name.clone(),
+            frame,
+            offset: c.offset,
+        });
+    }
+    let contact_names: Vec<String> = contacts.iter().map(|c| c.name.clone()).collect();
+
+    // Schedule.
+    let schedule = match &task.schedule {
+        ScheduleSpec::Always => Schedule::always(contacts.len(), times.len()),
+        ScheduleSpec::Explicit(map) => {
+            for name in map.keys() {
+                if !contact_names.contains(name) {
+                    return Err(unknown("schedule", "contact", name, &contact_names));
+                }
+            }
+            let intervals: Vec<Vec<StanceInterval>> = contact_names
+                .iter()
+                .map(|n| map.get(n).cloned().unwrap_or_default())
+                .collect();
+            Schedule::from_intervals(&times, &intervals)
+        }
+        ScheduleSpec::Gait(gait) => {
+            let iv = gait
+                .intervals(task.duration)
+                .map_err(|e| invalid("schedule.Gait", e.to_string()))?;
+            for (name, _) in &iv {
+                if !contact_names.contains(name) {
+                    return Err(unknown(
+                        "schedule.Gait.feet",
+                        "contact",
+                        name,
+                        &contact_names,
+                    ));
+                }
+            }
+            let intervals: Vec<Vec<StanceInterval>> = contact_names
+                .iter()
+                .map(|n| {
+                    iv.iter()
+                        .find(|(c, _)| c == n)
+                        .map(|(_, v)| v.clone())
+                        .unwrap_or_default()
+                })
+                .collect();
+            Schedule::from_intervals(&times, &intervals)
+        }
+    };
+
+    // Bounds.
+    let (mut q_lower, mut q_upper) = (
+        vec![f64::NEG_INFINITY; model.nq],
+        vec![f64::INFINITY; model.nq],
+    );
+    let mut v_limit = vec![f64::INFINITY; model.nv];
+    let mut u_limit = vec![0.0; actuated.len()];
+    for j in &model.joints {
+        for i in 0..j.kind.nq() {
+            q_lower[j.idx_q + i] = j.lower[i];
+            q_upper[j.idx_q + i] = j.upper[i];
+        }
+        for i in 0..j.kind.nv() {
+            if task.bounds.urdf_velocity_limits {
+                v_limit[j.idx_v + i] = j.velocity_limit[i];
+            }
+            if let Some(a) = actuated.iter().position(|&d| d == j.idx_v + i) {
+                u_limit[a] = j.effort_limit[i];
+            }
+        }
+    }
+    for (name, &(lo, up)) in &task.bounds.position {
+        let i = q_index("bounds.position", name)?;
+        if !(lo <= up) {
+            return Err(invalid(
+                "bounds.position",
+                format!("{name}: lower {lo} > upper {up}"),
+            ));
+        }
+        q_lower[i] = lo;
+        q_upper[i] = up;
+    }
+    for (name, &lim) in &task.bounds.velocity {
+        let i = v_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| unknown("bounds.velocity", "velocity coordinate", name, &v_names))?;
+        if !(lim > 0.0) {
+            return Err(invalid(
+                "bounds.velocity",
+                format!("{name}: {lim} must be positive"),
+            ));
+        }
+        v_limit[i] = lim;
+    }
+    for (name, &lim) in &task.bounds.torque {
+        let i = u_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| unknown("bounds.torque", "actuated joint", name, &u_names))?;
+        if !(lim >= 0.0) {
+            return Err(invalid(
+                "bounds.torque",
+                format!("{name}: {lim} must be non-negative"),
+            ));
+        }
+        u_limit[i] = lim;
+    }
+    if !(task.bounds.torque_scale >= 0.0) {
+        return Err(invalid(
+            "bounds.torque_scale",
+            "must be non-negative".into(),
+        ));
+    }
+    for l in u_limit.iter_mut() {
+        *l *= task.bounds.torque_scale;
+    }
+
+    // Conditions.
+    let conditions =
+        |c: &Conditions, place: &str, last: bool| -> Result<Vec<ResolvedCondition>, TaskError> {
+            let mut out = Vec::new();
+            for (name, &condition) in &c.joints {
+                let index = q_index(&format!("{place}.joints"), name)?;
+                match condition {
+                    Condition::Relative(_) if !last => {
+                        return Err(invalid(
+                            &format!("{place}.joints.{name}"),
+                            "Relative(..) is measured from the first knot: use it in `final`"
+                                .into(),
+                        ))
+                    }
+                    Condition::Range(lo, up) if !(lo <= up) => {
+                        return Err(invalid(
+                            &format!("{place}.joints.{name}"),
+                            format!("Range({lo}, {up}): lower > upper"),
+                        ))
+                    }
+                    _ => {}
+                }
+                out.push(ResolvedCondition { index, condition });
+            }
+            Ok(out)
+        };
+    let initial = conditions(&task.initial, "initial", false)?;
+    let final_ = conditions(&task.final_, "final", true)?;
+    let mut track = Vec::new();
+    for t in &task.costs.track {
+        track.push((q_index("costs.track", &t.joint)?, t.target, t.weight));
+    }
+    if let crate::schema::Guess::Poses(poses) = &task.guess {
+        for (i, pose) in poses.iter().enumerate() {
+            for name in pose.joints.keys() {
+                q_index(&format!("guess.Poses[{i}]"), name)?;
+            }
+        }
+    }
+    Ok(ResolvedTask {
+        task,
+        path: p,
+        urdf_path,
+        urdf_hash,
+        model,
+        contacts,
+        schedule,
+        times,
+        q_names,
+        v_names,
+        actuated,
+        u_names,
+        q_lower,
+        q_upper,
+        v_limit,
+        u_limit,
+        initial,
+        final_,
+        track,
+    })
+}

@@ -1,0 +1,310 @@
+//! Result files: result.json (the resolved problem, the stages, the named trajectory) and
+//! trajectory.csv, written atomically.
+
+use crate::error::TaskError;
+use crate::guess::Trajectory;
+use crate::resolve::ResolvedTask;
+use crate::schema::Task;
+use crate::solve::{Outcome, StageReport};
+use serde::de::{MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Named values, kept in order, written as a JSON object (`{"l_knee": [...], ...}`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Named<T>(pub Vec<(String, T)>);
+
+impl<T> Named<T> {
+    /// The value named `name`.
+    pub fn get(&self, name: &str) -> Option<&T> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+}
+
+impl<T: Serialize> Serialize for Named<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Named<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object of named values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<Named<T>, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = m.next_entry()? {
+                    out.push((k, v));
+                }
+                Ok(Named(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
+}
+
+/// The robot a result was computed for.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotInfo {
+    /// URDF path as resolved from the task file.
+    pub urdf: String,
+    /// FNV-1a 64 of its bytes.
+    pub hash: String,
+    /// Coordinate names (q).
+    pub coordinates: Vec<String>,
+    /// Velocity names (v, a).
+    pub velocities: Vec<String>,
+    /// Actuated coordinates (u).
+    pub actuated: Vec<String>,
+    /// Total mass (kg).
+    pub mass: f64,
+}
+
+/// Resolved bounds (`null`: unbounded).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResolvedBounds {
+    /// Position range per coordinate.
+    pub position: Named<(Option<f64>, Option<f64>)>,
+    /// Symmetric velocity limit per velocity coordinate.
+    pub velocity: Named<Option<f64>>,
+    /// Symmetric torque limit per actuated coordinate.
+    pub torque: Named<Option<f64>>,
+}
+
+/// The trajectory with named columns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Columns {
+    /// Knot times (s).
+    pub t: Vec<f64>,
+    /// Coordinates.
+    pub q: Named<Vec<f64>>,
+    /// Velocities.
+    pub v: Named<Vec<f64>>,
+    /// Accelerations.
+    pub a: Named<Vec<f64>>,
+    /// Torques.
+    pub u: Named<Vec<f64>>,
+    /// Contact forces, `<contact>.<axis>`.
+    pub lambda: Named<Vec<f64>>,
+}
+
+/// Everything in result.json.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResultFile {
+    /// Format tag.
+    pub format: String,
+    /// The task file.
+    pub task_file: String,
+    /// The task as read, with every default filled in (solver options included).
+    pub task: Task,
+    /// The robot.
+    pub robot: RobotInfo,
+    /// Stance flags per contact and knot.
+    pub stance: Named<Vec<bool>>,
+    /// Resolved bounds.
+    pub bounds: ResolvedBounds,
+    /// Final status (of the last stage).
+    pub status: String,
+    /// Per solver stage.
+    pub stages: Vec<StageReport>,
+    /// The trajectory (the last iterate, whatever the status).
+    pub trajectory: Columns,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+fn columns(names: &[String], rows: &[Vec<f64>]) -> Named<Vec<f64>> {
+    Named(
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), rows.iter().map(|r| r[i]).collect()))
+            .collect(),
+    )
+}
+
+impl ResultFile {
+    /// The result file of a solved (or failed) task.
+    pub fn new(task: &ResolvedTask, outcome: &Outcome) -> ResultFile {
+        let tr = &outcome.trajectory;
+        ResultFile {
+            format: "sturdy-result-1".into(),
+            task_file: task.path.display().to_string(),
+            task: task.task.clone(),
+            robot: RobotInfo {
+                urdf: task.urdf_path.display().to_string(),
+                hash: task.urdf_hash.clone(),
+                coordinates: task.q_names.clone(),
+                velocities: task.v_names.clone(),
+                actuated: task.u_names.clone(),
+                mass: task.model.total_mass(),
+            },
+            stance: Named(
+                task.contacts
+                    .iter()
+                    .enumerate()
+                    .map(|(c, p)| (p.name.clone(), task.schedule.stance[c].clone()))
+                    .collect(),
+            ),
+            bounds: ResolvedBounds {
+                position: Named(
+                    task.q_names
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| {
+                            (
+                                n.clone(),
+                                (finite(task.q_lower[i]), finite(task.q_upper[i])),
+                            )
+                        })
+                        .collect(),
+                ),
+                velocity: Named(
+                    task.v_names
+                        .iter()
+                        .zip(&task.v_limit)
+                        .map(|(n, &l)| (n.clone(), finite(l)))
+                        .collect(),
+                ),
+                torque: Named(
+                    task.u_names
+                        .iter()
+                        .zip(&task.u_limit)
+                        .map(|(n, &l)| (n.clone(), finite(l)))
+                        .collect(),
+                ),
+            },
+            status: format!("{:?}", outcome.status),
+            stages: outcome.stages.clone(),
+            trajectory: Columns {
+                t: tr.t.clone(),
+                q: columns(&task.q_names, &tr.q),
+                v: columns(&task.v_names, &tr.v),
+                a: columns(&task.v_names, &tr.a),
+                u: columns(&task.u_names, &tr.u),
+                lambda: columns(&task.lambda_names(), &tr.lambda),
+            },
+        }
+    }
+
+    /// The trajectory as CSV: `t`, then `q.<name>`, `v.<name>`, `a.<name>`, `u.<name>`,
+    /// `lambda.<contact>.<axis>`; one row a knot.
+    pub fn csv(&self) -> String {
+        let tr = &self.trajectory;
+        let mut header = vec!["t".to_string()];
+        let mut cols: Vec<&Vec<f64>> = vec![&tr.t];
+        for (prefix, named) in [
+            ("q", &tr.q),
+            ("v", &tr.v),
+            ("a", &tr.a),
+            ("u", &tr.u),
+            ("lambda", &tr.lambda),
+        ] {
+            for (n, c) in &named.0 {
+                header.push(format!("{prefix}.{n}"));
+                cols.push(c);
+            }
+        }
+        let mut s = header.join(",");
+        s.push('\n');
+        for k in 0..tr.t.len() {
+            let row: Vec<String> = cols.iter().map(|c| format!("{}", c[k])).collect();
+            s.push_str(&row.join(","));
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Writes `files` (name, contents) into `dir` so that no file is ever half-written and
+/// earlier results are replaced only once every new file is complete: each goes to a
+/// temporary file in `dir` first; only when all are written are they renamed into place.
+pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let pid = std::process::id();
+    let mut temps = Vec::new();
+    let result = (|| {
+        for (name, bytes) in files {
+            let tmp = dir.join(format!(".{name}.tmp-{pid}"));
+            temps.push(tmp.clone());
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()?;
+        }
+        Ok(())
+    })();
+    if let Err(e) = result {
+        for t in &temps {
+            let _ = std::fs::remove_file(t);
+        }
+        return Err(e);
+    }
+    let mut out = Vec::new();
+    for ((name, _), tmp) in files.iter().zip(&temps) {
+        let dst = dir.join(name);
+        std::fs::rename(tmp, &dst)?;
+        out.push(dst);
+    }
+    Ok(out)
+}
+
+/// The trajectory of an earlier result.json, checked against the task's coordinates and knots.
+pub fn read_trajectory(path: &Path, task: &ResolvedTask) -> Result<Trajectory, TaskError> {
+    let invalid = |message: String| TaskError::Invalid {
+        path: task.path.clone(),
+        place: "guess.Result".into(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let r: ResultFile = serde_json::from_str(&text).map_err(|e| TaskError::Syntax {
+        path: path.to_path_buf(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    let n = task.times.len();
+    if r.trajectory.t.len() != n {
+        return Err(invalid(format!(
+            "{} has {} knots, the task {n}",
+            path.display(),
+            r.trajectory.t.len()
+        )));
+    }
+    let rows = |named: &Named<Vec<f64>>,
+                names: &[String],
+                what: &str|
+     -> Result<Vec<Vec<f64>>, TaskError> {
+        let mut out = vec![vec![0.0; names.len()]; n];
+        for (i, name) in names.iter().enumerate() {
+            let col = named.get(name).ok_or_else(|| {
+                invalid(format!(
+                    "{} has no {what} column \"{name}\"",
+                    path.display()
+                ))
+            })?;
+            for k in 0..n {
+                out[k][i] = col[k];
+            }
+        }
+        Ok(out)
+    };
+    Ok(Trajectory {
+        t: task.times.clone(),
+        q: rows(&r.trajectory.q, &task.q_names, "q")?,
+        v: rows(&r.trajectory.v, &task.v_names, "v")?,
+        a: rows(&r.trajectory.a, &task.v_names, "a")?,
+        u: rows(&r.trajectory.u, &task.u_names, "u")?,
+        lambda: rows(&r.trajectory.lambda, &task.lambda_names(), "lambda")?,
+    })
+}

@@ -1,0 +1,250 @@
+//! The task file schema (RON, read with serde; unknown fields are errors). docs/tasks.md
+//! documents every field with examples.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use sturdy_contact::{Gait, StanceInterval};
+
+/// A trajectory-optimisation task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Name, used for the default output folder.
+    pub name: String,
+    /// The robot.
+    pub robot: Robot,
+    /// Contact points (none for a fixed-base task).
+    #[serde(default)]
+    pub contacts: Vec<Contact>,
+    /// Static friction coefficient μ of Eq 8.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// Number of knots N (the time step is `duration / (N − 1)`).
+    pub knots: usize,
+    /// When each contact is in stance.
+    #[serde(default)]
+    pub schedule: ScheduleSpec,
+    /// Collocation scheme.
+    #[serde(default)]
+    pub scheme: Scheme,
+    /// Dynamics formulation.
+    #[serde(default)]
+    pub dynamics: DynamicsForm,
+    /// Limits beyond (or instead of) the URDF's.
+    #[serde(default)]
+    pub bounds: Bounds,
+    /// Conditions at the first knot.
+    #[serde(default)]
+    pub initial: Conditions,
+    /// Conditions at the last knot.
+    #[serde(default, rename = "final")]
+    pub final_: Conditions,
+    /// Cost terms and weights.
+    #[serde(default)]
+    pub costs: Costs,
+    /// The initial guess.
+    #[serde(default)]
+    pub guess: Guess,
+    /// Solver options (sturdy-nlp's, IPOPT names).
+    #[serde(default)]
+    pub solver: sturdy_nlp::Options,
+}
+
+fn default_friction() -> f64 {
+    0.7
+}
+
+/// The robot model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    /// URDF path, relative to the task file.
+    pub urdf: String,
+    /// Floating base added under the URDF's root link.
+    #[serde(default)]
+    pub floating_base: Base,
+}
+
+/// Floating base option (see `sturdy_model::FloatingBase`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Base {
+    /// The URDF's root link is fixed (the URDF may model the base with joints itself).
+    #[default]
+    None,
+    /// Planar x-z base: base_x, base_z, base_pitch.
+    PlanarXZ,
+    /// Free-flyer (quaternion).
+    FreeFlyer,
+}
+
+/// A contact point: a frame of the URDF (a link) and an offset in it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// Name used in outputs.
+    pub name: String,
+    /// URDF link (or fixed-joint child link) the point is on.
+    pub frame: String,
+    /// Offset in that frame (m).
+    #[serde(default)]
+    pub offset: [f64; 3],
+}
+
+/// The contact schedule.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum ScheduleSpec {
+    /// Every contact in stance at every knot.
+    #[default]
+    Always,
+    /// Stance intervals per contact name (contacts not listed never touch).
+    Explicit(BTreeMap<String, Vec<StanceInterval>>),
+    /// Generated from a gait description.
+    Gait(Gait),
+}
+
+/// Collocation scheme.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Scheme {
+    /// First-order trapezoidal (Eq 5, thesis Appendix A).
+    #[default]
+    Trapezoidal,
+}
+
+/// How the dynamics enter.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DynamicsForm {
+    /// Accelerations are variables; `RNEA(q, v, a) = Sᵀu + Σ J_cᵀ λ_c` at every knot.
+    #[default]
+    Inverse,
+}
+
+/// Limits. Position, velocity and torque limits default to the URDF's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    /// Position ranges per coordinate name, replacing the URDF's.
+    #[serde(default)]
+    pub position: BTreeMap<String, (f64, f64)>,
+    /// Symmetric velocity limits per coordinate name, replacing the URDF's.
+    #[serde(default)]
+    pub velocity: BTreeMap<String, f64>,
+    /// Symmetric torque limits per actuated joint, replacing the URDF's effort.
+    #[serde(default)]
+    pub torque: BTreeMap<String, f64>,
+    /// Every torque limit times this (after the overrides).
+    #[serde(default = "one")]
+    pub torque_scale: f64,
+    /// Whether the URDF's velocity limits apply.
+    #[serde(default = "yes")]
+    pub urdf_velocity_limits: bool,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Bounds {
+            position: BTreeMap::new(),
+            velocity: BTreeMap::new(),
+            torque: BTreeMap::new(),
+            torque_scale: 1.0,
+            urdf_velocity_limits: true,
+        }
+    }
+}
+
+/// Conditions at the first or last knot.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Conditions {
+    /// All velocities zero.
+    #[serde(default)]
+    pub at_rest: bool,
+    /// Per coordinate name.
+    #[serde(default)]
+    pub joints: BTreeMap<String, Condition>,
+}
+
+/// A condition on one coordinate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Condition {
+    /// Exactly this value.
+    Value(f64),
+    /// Within `[lower, upper]`.
+    Range(f64, f64),
+    /// At the last knot: the value at the first knot plus this (e.g. the upper body 6 cm
+    /// forward: `"base_x": Relative(0.06)`).
+    Relative(f64),
+}
+
+/// Cost terms of the objective, each averaged over the knots as Eq 9a:
+/// `1/N Σ_k (w_u uᵀu + w_λ λᵀλ + w_a aᵀa + Σ w_j (q_j − target_j)²)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Costs {
+    /// `w_u`: joint torques.
+    #[serde(default = "one")]
+    pub torque: f64,
+    /// `w_λ`: contact forces.
+    #[serde(default)]
+    pub force: f64,
+    /// `w_a`: generalised accelerations (regularisation).
+    #[serde(default)]
+    pub acceleration: f64,
+    /// Tracking of coordinate targets.
+    #[serde(default)]
+    pub track: Vec<Track>,
+}
+
+impl Default for Costs {
+    fn default() -> Self {
+        Costs {
+            torque: 1.0,
+            force: 0.0,
+            acceleration: 0.0,
+            track: Vec::new(),
+        }
+    }
+}
+
+/// `weight · (q_joint − target)²` at every knot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Track {
+    /// Coordinate name.
+    pub joint: String,
+    /// Target value.
+    pub target: f64,
+    /// Weight.
+    pub weight: f64,
+}
+
+/// The initial guess.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Guess {
+    /// All coordinates 0, the weight shared by the contacts in stance.
+    #[default]
+    Neutral,
+    /// Key poses, interpolated linearly in time (coordinates not named are 0); velocities
+    /// follow the interpolation, torques 0, the weight shared by the contacts in stance.
+    Poses(Vec<Pose>),
+    /// An earlier result.json (path relative to the task file), with the same knots.
+    Result(String),
+}
+
+/// A key pose of the guess.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// Time (s).
+    pub time: f64,
+    /// Coordinate values by name.
+    pub joints: BTreeMap<String, f64>,
+}

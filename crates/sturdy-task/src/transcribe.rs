@@ -1,0 +1,397 @@
+//! The non-robust trajectory optimisation of Eq 9, transcribed (implicit inverse dynamics,
+//! first-order trapezoidal collocation).
+
+use crate::resolve::ResolvedTask;
+use crate::schema::Condition;
+use sturdy_ad::Var;
+use sturdy_contact::{contact_dynamics_residual, contact_positions, friction_cone};
+use sturdy_dynamics::Data;
+use sturdy_spatial::Real;
+use sturdy_transcription::{hold_difference, trapezoidal_defect, Block, Term, Transcription};
+
+/// The variable blocks of the transcription.
+#[derive(Clone, Copy, Debug)]
+pub struct Blocks {
+    /// Generalised coordinates.
+    pub q: Block,
+    /// Generalised velocities.
+    pub v: Block,
+    /// Generalised accelerations.
+    pub a: Block,
+    /// Actuated torques (absent without actuated joints).
+    pub u: Option<Block>,
+    /// Contact forces (absent without contacts).
+    pub lambda: Option<Block>,
+}
+
+/// Lays out Eq 9 for the task: blocks, bounds (9b-9f, 9l), dynamics residual, trapezoidal
+/// defects (9g), contact terms (9h-9k, with the stance point held in place), the cost (9a),
+/// and the initial guess from `guess` (one row of `q, v, a, u, λ` per knot).
+pub fn transcribe(
+    task: &ResolvedTask,
+    guess: &crate::guess::Trajectory,
+) -> (Transcription, Blocks) {
+    let model = &task.model;
+    let (nq, nv, nu) = (model.nq, model.nv, task.actuated.len());
+    let nc = task.contacts.len();
+    let dim = task.force_dim();
+    let n = task.times.len();
+    let mut tr = Transcription::new(n);
+    let q = tr.add_block("q", nq);
+    let v = tr.add_block("v", nv);
+    let a = tr.add_block("a", nv);
+    let u = (nu > 0).then(|| tr.add_block("u", nu));
+    let lambda = (nc > 0).then(|| tr.add_block("lambda", nc * dim));
+    let blocks = Blocks { q, v, a, u, lambda };
+    let all: Vec<usize> = (0..n).collect();
+    let intervals: Vec<usize> = (0..n - 1).collect();
+    let zeros = |m: usize| (vec![0.0; m], vec![0.0; m]);
+
+    // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 at every knot.
+    let mut inputs = vec![(0, q), (0, v), (0, a)];
+    inputs.extend(u.map(|b| (0, b)));
+    inputs.extend(lambda.map(|b| (0, b)));
+    let contacts = task.contacts.clone();
+    let dynamics = tr.add_term(Term::trace("dynamics", tr.layout(), &inputs, 0, |b, _| {
+        let mut data = Data::<Var>::new(model);
+        let empty: [Var; 0] = [];
+        let ub = if u.is_some() { b[3] } else { &empty };
+        let lb = match (u.is_some(), lambda.is_some()) {
+            (true, true) => b[4],
+            (false, true) => b[3],
+            _ => &empty,
+        };
+        contact_dynamics_residual(model, &mut data, &contacts, b[0], b[1], b[2], ub, lb)
+    }));
+    tr.add_constraints(dynamics, &all, |_| vec![], |_| zeros(nv));
+
+    // Trapezoidal defects (Eq 5) for q and v.
+    let dq = tr.add_term(trapezoidal_defect("q_defect", tr.layout(), q, v));
+    let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
+    let h: Vec<f64> = (0..n - 1).map(|k| task.h(k)).collect();
+    tr.add_constraints(dq, &intervals, |k| vec![h[k]], |_| zeros(nv));
+    tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
+
+    // Contacts: Eq 7a (height 0 in stance), 7c (height >= 0 in swing), the stance point held in
+    // place (the position-level form of 7b), and the friction cone (8).
+    contact_terms(&mut tr, task, q, lambda);
+
+    // Bounds: joint ranges (9b), velocity limits, torque limits (9c), λ = 0 in swing (9l).
+    for k in 0..n {
+        tr.set_bounds(q, k, &task.q_lower, &task.q_upper);
+        let vl: Vec<f64> = task.v_limit.iter().map(|&l| -l).collect();
+        tr.set_bounds(v, k, &vl, &task.v_limit);
+        if let Some(ub) = u {
+            let ul: Vec<f64> = task.u_limit.iter().map(|&l| -l).collect();
+            tr.set_bounds(ub, k, &ul, &task.u_limit);
+        }
+        if let Some(lb) = lambda {
+            for c in 0..nc {
+                for i in 0..dim {
+                    // In stance λ_z >= 0 (Eq 9d) follows from the cone rows (their sum is
+                    // −2μλ_z <= 0); stating it as a bound too would make three constraints
+                    // active on two variables wherever a contact unloads (the cone's apex),
+                    // which breaks the constraint qualification the solver relies on.
+                    let (lo, up) = if !task.schedule.in_stance(c, k) {
+                        (0.0, 0.0)
+                    } else if i == dim - 1 && dim == 3 {
+                        (0.0, f64::INFINITY)
+                    } else {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    };
+                    tr.set_bound(lb, k, c * dim + i, lo, up);
+                }
+            }
+        }
+    }
+    // Initial and final conditions (9e, 9f).
+    for (knot, conds, rest) in [
+        (0, &task.initial, task.task.initial.at_rest),
+        (n - 1, &task.final_, task.task.final_.at_rest),
+    ] {
+        if rest {
+            tr.set_bounds(v, knot, &vec![0.0; nv], &vec![0.0; nv]);
+        }
+        for rc in conds {
+            let (lo, up) = (task.q_lower[rc.index], task.q_upper[rc.index]);
+            match rc.condition {
+                Condition::Value(x) => tr.set_bound(q, knot, rc.index, x, x),
+                Condition::Range(l, u) => tr.set_bound(q, knot, rc.index, l.max(lo), u.min(up)),
+                Condition::Relative(d) => {
+                    let i = rc.index;
+                    let name = format!("final.{}", task.q_names[i]);
+                    let rel = tr.add_term(Term::trace(
+                        &name,
+                        tr.layout(),
+                        &[(0, q), (n - 1, q)],
+                        0,
+                        |b, _| vec![b[1][i] - b[0][i]],
+                    ));
+                    tr.add_constraints(rel, &[0], |_| vec![], |_| (vec![d], vec![d]));
+                }
+            }
+        }
+    }
+
+    // Cost (Eq 9a, as a time average): Σ_k ω_k (w_u uᵀu + w_λ λᵀλ + w_a aᵀa + Σ w (q_j − target)²)
+    // with the trapezoidal weights ω_k = (h_{k−1} + h_k) / 2T of the collocation itself. The
+    // thesis's uniform 1/N weighs the end knots twice as much as the dynamics do (the defects
+    // integrate them with h/2): the optimum then exploits the mismatch with forces and
+    // accelerations alternating from knot to knot (the trapezoidal rule cannot see such a
+    // zig-zag), a nearly flat valley in which IPOPT, and sturdy, crawl for thousands of
+    // iterations. With consistent weights the zig-zag only costs, and the solve converges.
+    let costs = &task.task.costs;
+    let weight: Vec<f64> = (0..n)
+        .map(|k| {
+            let before = if k > 0 { task.h(k - 1) } else { 0.0 };
+            let after = if k + 1 < n { task.h(k) } else { 0.0 };
+            (before + after) / (2.0 * task.task.duration)
+        })
+        .collect();
+    let scale = |k: usize| weight[k];
+    let sq = |x: &[Var]| x.iter().fold(Var::from_f64(0.0), |s, &y| s + y * y);
+    if let (Some(ub), true) = (u, costs.torque != 0.0) {
+        let w = costs.torque;
+        let t = tr.add_term(Term::trace(
+            "cost.torque",
+            tr.layout(),
+            &[(0, ub)],
+            0,
+            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
+        ));
+        tr.add_cost(t, &all, |_| vec![], scale);
+    }
+    if let (Some(lb), true) = (lambda, costs.force != 0.0) {
+        let w = costs.force;
+        let t = tr.add_term(Term::trace(
+            "cost.force",
+            tr.layout(),
+            &[(0, lb)],
+            0,
+            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
+        ));
+        tr.add_cost(t, &all, |_| vec![], scale);
+    }
+    if costs.acceleration != 0.0 {
+        let w = costs.acceleration;
+        let t = tr.add_term(Term::trace(
+            "cost.acceleration",
+            tr.layout(),
+            &[(0, a)],
+            0,
+            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
+        ));
+        tr.add_cost(t, &all, |_| vec![], scale);
+    }
+    for &(i, target, w) in &task.track {
+        let name = format!("cost.track.{}", task.q_names[i]);
+        let t = tr.add_term(Term::trace(&name, tr.layout(), &[(0, q)], 0, |b, _| {
+            let e = b[0][i] - Var::from_f64(target);
+            vec![e * e * Var::from_f64(w)]
+        }));
+        tr.add_cost(t, &all, |_| vec![], scale);
+    }
+
+    // Initial guess.
+    for k in 0..n {
+        tr.set_guess(q, k, &guess.q[k]);
+        tr.set_guess(v, k, &guess.v[k]);
+        tr.set_guess(a, k, &guess.a[k]);
+        if let Some(ub) = u {
+            tr.set_guess(ub, k, &guess.u[k]);
+        }
+        if let Some(lb) = lambda {
+            tr.set_guess(lb, k, &guess.lambda[k]);
+        }
+    }
+    (tr, blocks)
+}
+
+/// The contact kinematics rows, without the redundant ones: several stance points on one rigid
+/// body (a heel and a toe on a foot) would otherwise give linearly dependent rows (the toe's
+/// height and hold follow from the heel's and the foot's pitch), which make the constraint
+/// Jacobian rank-deficient. Per body and knot, with the body's stance points in task order:
+/// planar, the heights of the first two and the x of the first are constrained; in 3D, the
+/// heights of the first three, the x and y of the first and, for a second point, the horizontal
+/// component across the line between the two (taken in the body frame: feet are assumed to
+/// keep their yaw within 45° of the model's). Every stance point is still checked in full
+/// by the verifier.
+fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: Option<Block>) {
+    let model = &task.model;
+    let dim = task.force_dim();
+    let n = task.times.len();
+    let nc = task.contacts.len();
+    let planar = dim == 2;
+    let body_of: Vec<Option<usize>> = task.contacts.iter().map(|p| p.on_body(model).0).collect();
+    let local: Vec<[f64; 3]> = task
+        .contacts
+        .iter()
+        .map(|p| {
+            let l = p.on_body(model).1;
+            [l.x(), l.y(), l.z()]
+        })
+        .collect();
+    let stance = |c: usize, k: usize| task.schedule.in_stance(c, k);
+    // Knots at which each contact's height is pinned to 0, and (contact, world axes) holds.
+    let mut height_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
+    let mut swing_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
+    let mut holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
+    for k in 0..n {
+        for c in 0..nc {
+            if !stance(c, k) {
+                swing_knots[c].push(k);
+            }
+        }
+        let mut bodies: Vec<Option<usize>> = Vec::new();
+        for c in 0..nc {
+            if !bodies.contains(&body_of[c]) {
+                bodies.push(body_of[c]);
+            }
+        }
+        for body in bodies {
+            let on: Vec<usize> = (0..nc)
+                .filter(|&c| body_of[c] == body && stance(c, k))
+                .collect();
+            let max_heights = if planar { 2 } else { 3 };
+            for &c in on.iter().take(max_heights) {
+                height_knots[c].push(k);
+            }
+            if k + 1 < n {
+                let held: Vec<usize> = on.iter().copied().filter(|&c| stance(c, k + 1)).collect();
+                if let Some(&first) = held.first() {
+                    let axes = if planar { vec![0] } else { vec![0, 1] };
+                    holds.entry((first, axes)).or_default().push(k);
+                    if !planar && held.len() >= 2 {
+                        let second = held[1];
+                        let d = [
+                            local[second][0] - local[first][0],
+                            local[second][1] - local[first][1],
+                        ];
+                        let across = if d[0].abs() >= d[1].abs() { 1 } else { 0 };
+                        holds.entry((second, vec![across])).or_default().push(k);
+                    }
+                }
+            }
+        }
+    }
+    for (c, point) in task.contacts.iter().enumerate() {
+        let one = [point.clone()];
+        let height = tr.add_term(Term::trace(
+            &format!("{}.height", point.name),
+            tr.layout(),
+            &[(0, q)],
+            0,
+            |b, _| {
+                let mut data = Data::<Var>::new(model);
+                vec![contact_positions(model, &mut data, &one, b[0])[0].z()]
+            },
+        ));
+        tr.add_constraints(
+            height,
+            &height_knots[c],
+            |_| vec![],
+            |_| (vec![0.0], vec![0.0]),
+        );
+        tr.add_constraints(
+            height,
+            &swing_knots[c],
+            |_| vec![],
+            |_| (vec![0.0], vec![f64::INFINITY]),
+        );
+        if let Some(lb) = lambda {
+            let mu = task.task.friction;
+            let cone = tr.add_term(Term::trace(
+                &format!("{}.friction_cone", point.name),
+                tr.layout(),
+                &[(0, lb)],
+                0,
+                |b, _| friction_cone(&b[0][c * dim..(c + 1) * dim], mu),
+            ));
+            let on: Vec<usize> = (0..n).filter(|&k| stance(c, k)).collect();
+            let rows = if planar { 2 } else { 4 };
+            tr.add_constraints(
+                cone,
+                &on,
+                |_| vec![],
+                |_| (vec![f64::NEG_INFINITY; rows], vec![0.0; rows]),
+            );
+        }
+    }
+    // At the first knot of each stance phase, the held components of the point's acceleration
+    // are zero. The trapezoidal rule only sees a_k + a_{k+1}, so without these rows forces and
+    // accelerations may alternate from knot to knot along the contact directions at no cost
+    // but the small w_λ one (a nearly flat valley of the NLP); one row per held component and
+    // phase removes exactly that freedom and over-determines nothing.
+    let v = tr.layout().block("v").expect("the v block");
+    let a = tr.layout().block("a").expect("the a block");
+    let mut accel: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
+    for c in 0..nc {
+        for (first, last) in task.schedule.phases(c) {
+            if last == first {
+                continue;
+            }
+            let mut comps: Vec<usize> = holds
+                .iter()
+                .filter(|((hc, _), ks)| *hc == c && ks.contains(&first))
+                .flat_map(|((_, axes), _)| axes.clone())
+                .collect();
+            if height_knots[c].contains(&first) {
+                comps.push(2);
+            }
+            comps.sort_unstable();
+            if !comps.is_empty() {
+                accel.entry((c, comps)).or_default().push(first);
+            }
+        }
+    }
+    for ((c, comps), knots) in accel {
+        let one = [task.contacts[c].clone()];
+        let names = ["x", "y", "z"];
+        let label: Vec<&str> = comps.iter().map(|&i| names[i]).collect();
+        let name = format!(
+            "{}.stance_acceleration_{}",
+            task.contacts[c].name,
+            label.join("")
+        );
+        let term = tr.add_term(Term::trace(
+            &name,
+            tr.layout(),
+            &[(0, q), (0, v), (0, a)],
+            0,
+            |b, _| {
+                let mut data = Data::<Var>::new(model);
+                let acc =
+                    sturdy_contact::contact_accelerations(model, &mut data, &one, b[0], b[1], b[2])
+                        [0];
+                let acc = [acc.x(), acc.y(), acc.z()];
+                comps.iter().map(|&i| acc[i]).collect()
+            },
+        ));
+        let rows = comps.len();
+        tr.add_constraints(
+            term,
+            &knots,
+            |_| vec![],
+            |_| (vec![0.0; rows], vec![0.0; rows]),
+        );
+    }
+    for ((c, axes), knots) in holds {
+        let one = [task.contacts[c].clone()];
+        let names = ["x", "y", "z"];
+        let label: Vec<&str> = axes.iter().map(|&i| names[i]).collect();
+        let name = format!("{}.hold_{}", task.contacts[c].name, label.join(""));
+        let hold = tr.add_term(hold_difference(&name, tr.layout(), q, |qk| {
+            let mut data = Data::<Var>::new(model);
+            let p = contact_positions(model, &mut data, &one, qk)[0];
+            let p = [p.x(), p.y(), p.z()];
+            axes.iter().map(|&i| p[i]).collect()
+        }));
+        let rows = axes.len();
+        tr.add_constraints(
+            hold,
+            &knots,
+            |_| vec![],
+            |_| (vec![0.0; rows], vec![0.0; rows]),
+        );
+    }
+}

@@ -1,0 +1,193 @@
+//! Bad input through the `sturdy` command: each error names the file and the place, with the
+//! closest valid names for a typo; a solve that fails still writes its last iterate with its
+//! status and exits non-zero; earlier results are never half-overwritten.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn sturdy(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sturdy"))
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn tasks_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks")
+}
+
+/// A scratch folder for one test (under target/, removed first).
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The standing task with `edit` applied, written next to a copy of the robot so that the
+/// relative URDF path still resolves.
+fn edited_task(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(tasks_dir().join("stand_shift.ron")).unwrap();
+    let robots = dir.join("robots");
+    std::fs::create_dir_all(&robots).unwrap();
+    std::fs::copy(
+        tasks_dir().join("../robots/planar_biped.urdf"),
+        robots.join("planar_biped.urdf"),
+    )
+    .unwrap();
+    let tasks = dir.join("tasks");
+    std::fs::create_dir_all(&tasks).unwrap();
+    let path = tasks.join("task.ron");
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+#[test]
+fn a_ron_syntax_error_reports_file_line_and_column() {
+    let dir = scratch("syntax");
+    // Drop the comma after `knots: 51`.
+    let path = edited_task(&dir, |t| t.replace("knots: 51,", "knots: 51"));
+    let line = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .position(|l| l.contains("schedule:"))
+        .unwrap()
+        + 1;
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    let expected = format!("{}:{line}:", path.display());
+    assert!(err.contains(&expected), "wanted {expected} in: {err}");
+    assert!(err.to_lowercase().contains("expected"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+}
+
+#[test]
+fn an_unknown_field_is_named_with_the_valid_ones() {
+    let dir = scratch("field");
+    let path = edited_task(&dir, |t| t.replace("knots: 51,", "knotz: 51,"));
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("knotz") && err.contains("knots"), "{err}");
+    assert!(err.contains(&path.display().to_string()), "{err}");
+}
+
+#[test]
+fn an_unknown_joint_is_reported_with_the_closest_names() {
+    let dir = scratch("joint");
+    let path = edited_task(&dir, |t| {
+        t.replace("Relative(0.06)", "Relative(0.06), \"l_kne\": Value(0.2)")
+    });
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("final.joints") && err.contains("\"l_kne\""),
+        "{err}"
+    );
+    assert!(err.contains("closest: l_knee"), "{err}");
+}
+
+#[test]
+fn an_unknown_frame_is_reported_with_the_closest_names() {
+    let dir = scratch("frame");
+    let path = edited_task(&dir, |t| t.replace("frame: \"l_toe\"", "frame: \"l_too\""));
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("contacts[1].frame") && err.contains("closest: l_toe"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_urdf_names_the_task_and_the_robot_file() {
+    let dir = scratch("urdf");
+    let path = edited_task(&dir, |t| {
+        t.replace("planar_biped.urdf", "no_such_robot.urdf")
+    });
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("task.ron") && err.contains("no_such_robot.urdf"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_failed_solve_writes_its_last_iterate_and_exits_non_zero() {
+    let dir = scratch("failed");
+    let path = edited_task(&dir, |t| {
+        t.replace(
+            "solver: (mu_strategy: Adaptive)",
+            "solver: (mu_strategy: Adaptive, max_iter: 3)",
+        )
+    });
+    let out = dir.join("out");
+    let (code, stdout, err) = sturdy(&[
+        "solve",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_eq!(code, Some(2), "{stdout}{err}");
+    assert!(stdout.contains("MaxIterations"), "{stdout}");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["status"], "MaxIterations");
+    assert_eq!(result["stages"][0]["iterations"], 3);
+    // The last iterate is there, named.
+    assert_eq!(
+        result["trajectory"]["q"]["base_x"]
+            .as_array()
+            .unwrap()
+            .len(),
+        51
+    );
+    assert!(std::fs::read_to_string(out.join("trajectory.csv"))
+        .unwrap()
+        .starts_with("t,q.base_x,"));
+}
+
+#[test]
+fn earlier_results_are_never_half_overwritten() {
+    let dir = scratch("atomic");
+    std::fs::write(dir.join("result.json"), "old result").unwrap();
+    std::fs::write(dir.join("trajectory.csv"), "old csv").unwrap();
+    // The second file cannot be written (a folder is in its way): nothing may change.
+    std::fs::create_dir_all(dir.join("plots.svg")).unwrap();
+    let files = vec![
+        ("result.json".to_string(), b"new result".to_vec()),
+        ("plots.svg/inner".to_string(), b"x".to_vec()),
+        ("trajectory.csv".to_string(), b"new csv".to_vec()),
+    ];
+    assert!(sturdy_task::write_files(&dir, &files).is_err());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("result.json")).unwrap(),
+        "old result"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("trajectory.csv")).unwrap(),
+        "old csv"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    // A complete write replaces both.
+    let files = vec![
+        ("result.json".to_string(), b"new result".to_vec()),
+        ("trajectory.csv".to_string(), b"new csv".to_vec()),
+    ];
+    sturdy_task::write_files(&dir, &files).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("result.json")).unwrap(),
+        "new result"
+    );
+}

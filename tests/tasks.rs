@@ -1,0 +1,134 @@
+//! End to end, per task file: it solves, and the independent checker (f64 RNEA, frame
+//! placements and Jacobians, not the traced residual the NLP used) confirms the trajectory:
+//! dynamics, collocation defects, stance points on the ground without slip, friction cones,
+//! torque, joint and velocity limits, and the task's goal.
+
+use std::path::PathBuf;
+use sturdy_nlp::Status;
+use sturdy_task::{load_task, solve_task, verify, ResolvedTask, Trajectory};
+
+fn task(name: &str) -> ResolvedTask {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../tasks/{name}.ron"));
+    load_task(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn q(task: &ResolvedTask, tr: &Trajectory, joint: &str, k: usize) -> f64 {
+    let i = task.q_names.iter().position(|n| n == joint).unwrap();
+    tr.q[k][i]
+}
+
+/// Solves and checks everything the verifier measures; returns the trajectory.
+fn solve_and_check(name: &str, optimal: bool) -> (ResolvedTask, Trajectory) {
+    let task = task(name);
+    let out = solve_task(&task).unwrap();
+    let stage = &out.stages[0];
+    println!(
+        "{name}: {} after {} iterations, objective {:.6e}",
+        stage.status, stage.iterations, stage.objective
+    );
+    if optimal {
+        assert_eq!(out.status, Status::Optimal, "{name}");
+    } else {
+        assert!(out.converged(), "{name}: {:?}", out.status);
+    }
+    let v = verify(&task, &out.trajectory);
+    println!("{name}: {v:?}");
+    assert!(
+        v.dynamics < 1e-6,
+        "{name}: dynamics residual {:e}",
+        v.dynamics
+    );
+    assert!(v.defect < 1e-6, "{name}: defect {:e}", v.defect);
+    assert!(
+        v.stance_height < 1e-6,
+        "{name}: stance height {:e}",
+        v.stance_height
+    );
+    assert!(
+        v.stance_drift < 1e-6,
+        "{name}: drift {:e} m",
+        v.stance_drift
+    );
+    assert!(
+        v.penetration < 1e-6,
+        "{name}: penetration {:e}",
+        v.penetration
+    );
+    assert!(v.friction < 1e-6, "{name}: friction {:e}", v.friction);
+    assert!(v.force_sign < 1e-6, "{name}: force sign {:e}", v.force_sign);
+    assert!(
+        v.torque < 1e-6 && v.position < 1e-6 && v.velocity < 1e-6,
+        "{name}: limits {v:?}"
+    );
+    assert!(v.conditions < 1e-6, "{name}: conditions {:e}", v.conditions);
+    (task, out.trajectory)
+}
+
+#[test]
+fn cartpole_swingup_reaches_upright() {
+    let (task, tr) = solve_and_check("cartpole_swingup", true);
+    let n = tr.t.len() - 1;
+    assert!((q(&task, &tr, "cart", n) - 1.0).abs() < 1e-8);
+    assert!(q(&task, &tr, "pole", n).abs() < 1e-8);
+    // Force limit 20 N respected (the verifier checks it; the swing-up needs most of it).
+    let peak = tr.u.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+    assert!(peak <= 20.0 + 1e-6 && peak > 5.0, "peak force {peak}");
+}
+
+#[test]
+fn stand_shift_moves_the_upper_body_six_centimetres() {
+    let (task, tr) = solve_and_check("stand_shift", false);
+    let n = tr.t.len() - 1;
+    let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
+    assert!((dx - 0.06).abs() < 1e-6, "upper body moved {dx}");
+    // Momentum balance over the whole motion, from rest to rest: the contact forces carry the
+    // weight on average (trapezoidal mean of Σ λ_z equals m g).
+    let weight = task.model.total_mass() * 9.81;
+    let vertical: Vec<f64> = tr
+        .lambda
+        .iter()
+        .map(|l| l.iter().skip(1).step_by(2).sum())
+        .collect();
+    let t = &tr.t;
+    let mean: f64 = (0..n)
+        .map(|k| (t[k + 1] - t[k]) * (vertical[k] + vertical[k + 1]) / 2.0)
+        .sum::<f64>()
+        / t[n];
+    assert!((mean - weight).abs() < 1e-3 * weight, "{mean} vs {weight}");
+}
+
+#[test]
+fn walk_2m_5steps_covers_two_metres_in_five_steps() {
+    let (task, tr) = solve_and_check("walk_2m_5steps", true);
+    let n = tr.t.len() - 1;
+    let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
+    assert!((dx - 2.0).abs() < 1e-6, "covered {dx} m");
+    // Five swings: count the stance phases of the heels beyond the first.
+    let swings: usize = (0..task.contacts.len())
+        .filter(|&c| task.contacts[c].name.ends_with("heel"))
+        .map(|c| task.schedule.phases(c).len() - 1)
+        .sum();
+    assert_eq!(swings, 5);
+    // The feet really moved: each foot's heel ends far ahead of where it started.
+    let mut data = sturdy_dynamics::Data::<f64>::new(&task.model);
+    for c in 0..task.contacts.len() {
+        let p0 = sturdy_contact::contact_positions(
+            &task.model,
+            &mut data,
+            &task.contacts[c..c + 1],
+            &tr.q[0],
+        )[0];
+        let p1 = sturdy_contact::contact_positions(
+            &task.model,
+            &mut data,
+            &task.contacts[c..c + 1],
+            &tr.q[n],
+        )[0];
+        assert!(
+            p1.x() - p0.x() > 1.0,
+            "{} moved {}",
+            task.contacts[c].name,
+            p1.x() - p0.x()
+        );
+    }
+}
