@@ -132,3 +132,56 @@ fn walk_2m_5steps_covers_two_metres_in_five_steps() {
         );
     }
 }
+
+#[test]
+fn sturdy_solve_writes_results_and_plots() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("solve_stand");
+    let _ = std::fs::remove_dir_all(&out);
+    let task = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_sturdy"))
+        .args([
+            "solve",
+            task.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(
+        stdout.contains("results in") && stdout.contains("snapshots.svg"),
+        "{stdout}"
+    );
+    for file in [
+        "joint_angles.svg",
+        "torques.svg",
+        "contact_forces.svg",
+        "snapshots.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(file)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{file}"
+        );
+        assert!(
+            svg.contains("<polyline") || svg.contains("<path"),
+            "{file} draws nothing"
+        );
+    }
+    // The CSV has one row a knot and the named columns.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t,q.base_x,q.base_z") && header.contains("lambda.r_toe.z"));
+    assert_eq!(csv.lines().count(), 52);
+    // result.json names the robot, its hash, and per-knot stance flags.
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(r["robot"]["hash"].as_str().unwrap().len(), 16);
+    assert_eq!(r["stance"]["l_heel"].as_array().unwrap().len(), 51);
+    assert_eq!(r["task"]["solver"]["tol"], 1e-8);
+}
