@@ -321,7 +321,8 @@ fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: 
     // are zero. The trapezoidal rule only sees a_k + a_{k+1}, so without these rows forces and
     // accelerations may alternate from knot to knot along the contact directions at no cost
     // but the small w_λ one (a nearly flat valley of the NLP); one row per held component and
-    // phase removes exactly that freedom and over-determines nothing.
+    // phase fixes that mode's amplitude at the phase start without over-determining anything.
+    // (Forces still alternate within single stance on the walking task: see docs/tasks.md.)
     let v = tr.layout().block("v").expect("the v block");
     let a = tr.layout().block("a").expect("the a block");
     let mut accel: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
