@@ -185,3 +185,27 @@ fn sturdy_solve_writes_results_and_plots() {
     assert_eq!(r["stance"]["l_heel"].as_array().unwrap().len(), 51);
     assert_eq!(r["task"]["solver"]["tol"], 1e-8);
 }
+
+#[test]
+fn walk_1p5m_ds30_walks_with_long_double_stance() {
+    let (task, tr) = solve_and_check("walk_1p5m_ds30", true);
+    let n = tr.t.len() - 1;
+    let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
+    assert!((dx - 1.5).abs() < 1e-6, "covered {dx} m");
+    // Between the first toe-off and the last heel strike, the time with both feet down is
+    // 30 % of the walking time (to the knot spacing).
+    let foot = |c: usize, k: usize| task.schedule.in_stance(c, k);
+    let names: Vec<&str> = task.contacts.iter().map(|c| c.name.as_str()).collect();
+    let idx = |s: &str| names.iter().position(|&n| n == s).unwrap();
+    let (lh, lt, rh, rt) = (idx("l_heel"), idx("l_toe"), idx("r_heel"), idx("r_toe"));
+    let left = |k| foot(lh, k) || foot(lt, k);
+    let right = |k| foot(rh, k) || foot(rt, k);
+    let first = (0..=n).find(|&k| !right(k)).unwrap();
+    let last = (0..=n).rev().find(|&k| !(left(k) && right(k))).unwrap();
+    let both = (first..=last).filter(|&k| left(k) && right(k)).count() as f64;
+    let fraction = both / (last - first + 1) as f64;
+    assert!(
+        (fraction - 0.3).abs() < 0.06,
+        "double stance {fraction:.3} of the walk"
+    );
+}

@@ -1,0 +1,88 @@
+//! The thesis's standing task built through the library API, without a RON file: both feet
+//! flat on the ground, the upper body 6 cm forward in 1 s, from rest to rest.
+//!
+//!     cargo run --release -p sturdy-task --example stand_shift
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use sturdy_task::{
+    resolve, solve_task, verify, Condition, Conditions, Contact, Costs, Guess, Pose, Robot,
+    ScheduleSpec, Task,
+};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let contacts = ["l_heel", "l_toe", "r_heel", "r_toe"]
+        .iter()
+        .map(|&name| Contact {
+            name: name.into(),
+            frame: name.into(),
+            offset: [0.0; 3],
+        })
+        .collect();
+    let pose = |x: f64| Pose {
+        time: if x == 0.0 { 0.0 } else { 1.0 },
+        joints: BTreeMap::from([
+            ("base_x".to_string(), x),
+            ("base_z".to_string(), 0.944),
+            ("l_hip".to_string(), -0.15),
+            ("l_ankle".to_string(), 0.15),
+            ("r_hip".to_string(), 0.15),
+            ("r_ankle".to_string(), -0.15),
+        ]),
+    };
+    let task = Task {
+        name: "stand_shift_api".into(),
+        robot: Robot {
+            urdf: "robots/planar_biped.urdf".into(),
+            floating_base: Default::default(),
+        },
+        contacts,
+        friction: 0.7,
+        duration: 1.0,
+        knots: 51,
+        schedule: ScheduleSpec::Always,
+        scheme: Default::default(),
+        dynamics: Default::default(),
+        bounds: Default::default(),
+        initial: Conditions {
+            at_rest: true,
+            joints: BTreeMap::from([("base_x".to_string(), Condition::Value(0.0))]),
+        },
+        final_: Conditions {
+            at_rest: true,
+            joints: BTreeMap::from([("base_x".to_string(), Condition::Relative(0.06))]),
+        },
+        costs: Costs {
+            torque: 1.0,
+            force: 0.01,
+            ..Default::default()
+        },
+        guess: Guess::Poses(vec![pose(0.0), pose(0.06)]),
+        solver: sturdy_nlp::Options {
+            mu_strategy: sturdy_nlp::MuStrategy::Adaptive,
+            print_level: 0,
+            ..Default::default()
+        },
+    };
+    // Relative paths in a task start at the task's folder: here the workspace root.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let resolved = resolve(task, &root.join("stand_shift_api.ron"))?;
+    let outcome = solve_task(&resolved)?;
+    let stage = &outcome.stages[0];
+    println!(
+        "{}: {} after {} iterations, objective {:.4}",
+        resolved.task.name, stage.status, stage.iterations, stage.objective
+    );
+    let check = verify(&resolved, &outcome.trajectory);
+    println!(
+        "dynamics residual {:.1e}, stance drift {:.1e} m, friction excess {:.1e} N",
+        check.dynamics, check.stance_drift, check.friction
+    );
+    let x = resolved.q_names.iter().position(|n| n == "base_x").unwrap();
+    let tr = &outcome.trajectory;
+    println!(
+        "upper body moved {:.4} m",
+        tr.q[tr.q.len() - 1][x] - tr.q[0][x]
+    );
+    Ok(())
+}
