@@ -120,12 +120,13 @@ pub fn solve(
         task.task.name, stage.status, stage.iterations, stage.objective, stage.constraint_violation
     );
     println!(
-        "time: {:.3} s from reading the task to the results (set-up {:.3} s, solve {:.3} s: evaluations {:.3} s, linear algebra {:.3} s){}",
+        "time: {:.3} s from reading the task to the results (set-up {:.3} s, solve {:.3} s: evaluations {:.3} s, linear algebra {:.3} s in {} factorisations){}",
         t_solved,
         stage.setup_time,
         stage.solve_time,
         stage.eval_time,
         stage.linalg_time,
+        stage.factorizations,
         if plots { format!("; plots {:.3} s", t0.elapsed().as_secs_f64() - t_solved) } else { String::new() }
     );
     println!(

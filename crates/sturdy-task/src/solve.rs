@@ -47,6 +47,8 @@ pub struct StageReport {
     pub eval_time: f64,
     /// Seconds of the solve in linear algebra.
     pub linalg_time: f64,
+    /// KKT factorisations (inertia corrections included).
+    pub factorizations: usize,
 }
 
 /// The result of a solve: the trajectory (the last iterate whatever the status) and the stages.
@@ -138,6 +140,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
         solve_time: sol.stats.total_time,
         eval_time: sol.stats.eval_time,
         linalg_time: sol.stats.linalg_time,
+        factorizations: sol.stats.factorizations,
     };
     Ok(Outcome {
         status: sol.status,
