@@ -691,7 +691,15 @@ fn solve_inner(
         kkt_pattern.push((nw + r, n + k));
     }
     let mut kkt = match KktSolver::analyze(nw + m, &kkt_pattern) {
-        Ok(k) => k,
+        Ok(k) => {
+            log::debug!(
+                "KKT matrix: order {}, {} entries in the lower triangle, {} in the factor",
+                nw + m,
+                kkt_pattern.len(),
+                k.factor_nnz()
+            );
+            k
+        }
         Err(e) => {
             log::error!("KKT analysis failed: {e}");
             return failed(Status::LinearAlgebraError, x0);

@@ -247,13 +247,16 @@ impl KktSolver {
         self.solve_once(rhs);
         let mut residual = std::mem::take(&mut self.residual);
         let mut norm = f64::INFINITY;
+        // Good enough once the residual is 1e-10 of the right-hand side (IPOPT's
+        // `residual_ratio_max`): each further step costs a solve.
+        let target = 1e-10 * b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for _ in 0..=refinements {
             self.multiply(rhs, &mut residual);
             for (r, bi) in residual.iter_mut().zip(&b) {
                 *r = bi - *r;
             }
             let new_norm = residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-            if new_norm >= norm || new_norm == 0.0 {
+            if new_norm >= norm || new_norm <= target {
                 norm = norm.min(new_norm);
                 break;
             }
