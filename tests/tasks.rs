@@ -209,3 +209,27 @@ fn walk_1p5m_ds30_walks_with_long_double_stance() {
         "double stance {fraction:.3} of the walk"
     );
 }
+
+#[test]
+fn biped3d_shifts_its_weight_sideways() {
+    let (task, tr) = solve_and_check("biped3d_weight_shift", false);
+    assert_eq!(task.force_dim(), 3);
+    let n = tr.t.len() - 1;
+    let dy = q(&task, &tr, "base_y", n) - q(&task, &tr, "base_y", 0);
+    assert!((dy - 0.05).abs() < 1e-6, "torso moved {dy} sideways");
+    // The left foot ends up carrying more of the weight than the right.
+    let load = |prefix: &str, k: usize| -> f64 {
+        task.contacts
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.name.starts_with(prefix))
+            .map(|(c, _)| tr.lambda[k][3 * c + 2])
+            .sum()
+    };
+    assert!(
+        load("l_", n) > load("r_", n),
+        "left {} right {}",
+        load("l_", n),
+        load("r_", n)
+    );
+}

@@ -64,6 +64,8 @@ enum Base {
     Planar,
     /// Free-flyer (position + quaternion).
     FreeFlyer,
+    /// Six scalar joints: x, y, z, yaw, pitch, roll (ZYX Euler angles).
+    EulerZyx,
 }
 
 impl From<Base> for FloatingBase {
@@ -72,6 +74,7 @@ impl From<Base> for FloatingBase {
             Base::None => FloatingBase::None,
             Base::Planar => FloatingBase::PlanarXZ,
             Base::FreeFlyer => FloatingBase::FreeFlyer,
+            Base::EulerZyx => FloatingBase::EulerZyx,
         }
     }
 }

@@ -157,6 +157,11 @@ pub enum FloatingBase {
     PlanarXZ,
     /// A free-flyer joint `root_joint` (7 coordinates, 6 velocities), passive.
     FreeFlyer,
+    /// A 3D base of six scalar joints through massless links: `base_x`, `base_y`, `base_z`
+    /// (prismatic), then `base_yaw` (revolute z), `base_pitch` (revolute y), `base_roll`
+    /// (revolute x), passive: ZYX Euler angles, so that q and v have the same size (what
+    /// collocation schemes written for scalar coordinates need), singular at pitch ±90°.
+    EulerZyx,
 }
 
 /// A robot: bodies in topological (depth-first) order, so that every parent comes before its

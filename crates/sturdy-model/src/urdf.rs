@@ -630,6 +630,39 @@ fn build(
             );
             Some(b3)
         }
+        FloatingBase::EulerZyx => {
+            let fb = JointOrigin::FloatingBase;
+            let axis = |index: usize| Axis::Principal { index, sign: 1.0 };
+            let chain: [(&str, JointKind); 6] = [
+                ("base_x", JointKind::Prismatic { axis: axis(0) }),
+                ("base_y", JointKind::Prismatic { axis: axis(1) }),
+                ("base_z", JointKind::Prismatic { axis: axis(2) }),
+                ("base_yaw", JointKind::Continuous { axis: axis(2) }),
+                ("base_pitch", JointKind::Continuous { axis: axis(1) }),
+                ("base_roll", JointKind::Continuous { axis: axis(0) }),
+            ];
+            let mut parent = None;
+            for (i, (name, kind)) in chain.into_iter().enumerate() {
+                let last = i == 5;
+                let (child, inertia) = if last {
+                    (root_link.name.clone(), root_inertia)
+                } else {
+                    (format!("{name}_link"), Inertia::zero())
+                };
+                parent = Some(b.add_joint(
+                    name.into(),
+                    kind,
+                    parent,
+                    SE3::identity(),
+                    free,
+                    false,
+                    fb.clone(),
+                    child,
+                    inertia,
+                ));
+            }
+            parent
+        }
         FloatingBase::FreeFlyer => Some(b.add_joint(
             "root_joint".into(),
             JointKind::FreeFlyer,

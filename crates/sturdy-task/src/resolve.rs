@@ -127,6 +127,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         Base::None => FloatingBase::None,
         Base::PlanarXZ => FloatingBase::PlanarXZ,
         Base::FreeFlyer => FloatingBase::FreeFlyer,
+        Base::EulerZyx => FloatingBase::EulerZyx,
     };
     let model = load_urdf_file(&urdf_path, ModelOptions { floating_base }).map_err(|source| {
         TaskError::Model {
@@ -139,7 +140,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         return Err(invalid(
             "robot.floating_base",
             "a free-flyer (quaternion) base is not supported by the trapezoidal q-defect yet; \
-             use a model whose coordinates are all scalar joints (planar, or a URDF with base joints)"
+             use floating_base: EulerZyx (six scalar base joints) or PlanarXZ"
                 .into(),
         ));
     }

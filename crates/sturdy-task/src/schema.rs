@@ -75,8 +75,10 @@ pub enum Base {
     None,
     /// Planar x-z base: base_x, base_z, base_pitch.
     PlanarXZ,
-    /// Free-flyer (quaternion).
+    /// Free-flyer (quaternion): not yet supported by the transcription.
     FreeFlyer,
+    /// 3D base of six scalar joints: base_x, base_y, base_z, base_yaw, base_pitch, base_roll.
+    EulerZyx,
 }
 
 /// A contact point: a frame of the URDF (a link) and an offset in it.
