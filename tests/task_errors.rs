@@ -191,3 +191,38 @@ fn earlier_results_are_never_half_overwritten() {
         "new result"
     );
 }
+
+#[test]
+fn an_infeasible_task_ends_locally_infeasible_and_still_writes_its_result() {
+    let dir = scratch("infeasible");
+    // Torque limits of 1 N m at the hips and knees (0.75 N m at the ankles): the robot cannot
+    // hold itself up, let alone shift its upper body.
+    let path = edited_task(&dir, |t| {
+        t.replace(
+            "    schedule: Always,",
+            "    schedule: Always,\n    bounds: (torque_scale: 0.005),",
+        )
+    });
+    let out = dir.join("out");
+    let (code, stdout, err) = sturdy(&[
+        "solve",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_eq!(code, Some(2), "{stdout}{err}");
+    assert!(stdout.contains("LocallyInfeasible"), "{stdout}");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["status"], "LocallyInfeasible");
+    assert!(
+        result["stages"][0]["constraint_violation"]
+            .as_f64()
+            .unwrap()
+            > 1e-4
+    );
+    // The torque limits held in the last iterate: it is the constraints that could not be met.
+    let u = result["trajectory"]["u"]["l_knee"].as_array().unwrap();
+    assert!(u.iter().all(|x| x.as_f64().unwrap().abs() <= 1.0 + 1e-6));
+}

@@ -350,9 +350,16 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
         sol.status,
         sol.iterations
     );
-    if theta_new <= (1.0 - C.gamma_theta) * theta_r || theta_new <= options.tol {
+    let converged = matches!(sol.status, Status::Optimal | Status::Acceptable);
+    // A restoration problem solved to optimality (a stationary point of the violation, not
+    // stopped early for having reduced it enough) at a point that still violates the
+    // constraints (IPOPT's constr_viol_tol, 1e-4) is a point of local infeasibility, as
+    // IPOPT decides, even if it reduced the violation from where it started.
+    if converged && norm_inf(&c) > 1e-4 {
+        Restored::Infeasible
+    } else if theta_new <= (1.0 - C.gamma_theta) * theta_r || theta_new <= options.tol {
         Restored::Point(w_new, sol.iterations)
-    } else if matches!(sol.status, Status::Optimal | Status::Acceptable) {
+    } else if converged {
         Restored::Infeasible
     } else {
         Restored::Failed
