@@ -233,3 +233,37 @@ fn biped3d_shifts_its_weight_sideways() {
         load("r_", n)
     );
 }
+
+#[test]
+fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
+    // The same task in the thesis's formulation (a = ABA(q, v, u)) and with Appendix B's
+    // second-order trapezoidal positions; the verifier checks each scheme's own defect.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (dynamics, scheme) in [
+        (
+            sturdy_task::DynamicsForm::Forward,
+            sturdy_task::Scheme::Trapezoidal,
+        ),
+        (
+            sturdy_task::DynamicsForm::Inverse,
+            sturdy_task::Scheme::SecondOrderTrapezoidal,
+        ),
+        (
+            sturdy_task::DynamicsForm::Forward,
+            sturdy_task::Scheme::SecondOrderTrapezoidal,
+        ),
+    ] {
+        let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+        t.dynamics = dynamics;
+        t.scheme = scheme;
+        let task = sturdy_task::resolve(t, &path).unwrap();
+        let out = solve_task(&task).unwrap();
+        assert_eq!(out.status, Status::Optimal, "{dynamics:?} {scheme:?}");
+        let v = verify(&task, &out.trajectory);
+        assert!(
+            v.dynamics < 1e-6 && v.defect < 1e-6 && v.torque < 1e-6 && v.conditions < 1e-6,
+            "{dynamics:?} {scheme:?}: {v:?}"
+        );
+    }
+}

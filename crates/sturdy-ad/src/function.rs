@@ -302,7 +302,11 @@ fn drop_identically_zero(
         }
         for (z, &node) in zero_everywhere.iter_mut().zip(&nodes) {
             let (v, b) = (val[node as usize], bound[node as usize]);
-            *z &= v.is_finite() && b.is_finite() && v.abs() <= 1e-14 * b;
+            // Zero up to rounding relative to the bound, and small in absolute terms too: in
+            // deep graphs with divisions (ABA's articulated inertias) the bound can exceed the
+            // values by many orders of magnitude, and a real entry of size 1 must not pass for
+            // rounding noise.
+            *z &= v.is_finite() && b.is_finite() && v.abs() <= 1e-14 * b && v.abs() <= 1e-9;
         }
     }
     pattern

@@ -2,8 +2,8 @@
 
 use crate::point::ContactPoint;
 use sturdy_dynamics::{
-    forward_kinematics, forward_kinematics_motion, frame_acceleration, frame_placement,
-    frame_velocity, rnea_with_external_forces, Data,
+    aba_with_external_forces, forward_kinematics, forward_kinematics_motion, frame_acceleration,
+    frame_placement, frame_velocity, rnea_with_external_forces, Data,
 };
 use sturdy_model::Model;
 use sturdy_spatial::{Force, Real, Vec3};
@@ -33,6 +33,43 @@ pub fn contact_dynamics_residual<T: Real>(
     u: &[T],
     lambda: &[T],
 ) -> Vec<T> {
+    let fext = contact_wrenches(model, data, contacts, q, lambda);
+    let tau = rnea_with_external_forces(model, data, q, v, a, &fext).to_vec();
+    let mut r = tau;
+    for (i, &dof) in model.actuated_dofs().iter().enumerate() {
+        r[dof] -= u[i];
+    }
+    r
+}
+
+/// Forward dynamics with the contact forces (Eq 2-3 of the thesis without κ): the
+/// accelerations `q̈ = M⁻¹(Sᵀu + Σ J_cᵀ λ_c − h)`, by ABA with the contact forces as external
+/// forces.
+pub fn contact_forward_dynamics<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    v: &[T],
+    u: &[T],
+    lambda: &[T],
+) -> Vec<T> {
+    let fext = contact_wrenches(model, data, contacts, q, lambda);
+    let mut tau = vec![T::zero(); model.nv];
+    for (i, &dof) in model.actuated_dofs().iter().enumerate() {
+        tau[dof] = u[i];
+    }
+    aba_with_external_forces(model, data, q, v, &tau, &fext).to_vec()
+}
+
+/// The contact forces as body-frame wrenches on their bodies (for RNEA and ABA).
+fn contact_wrenches<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    lambda: &[T],
+) -> Vec<Force<T>> {
     let dim = crate::force_dim(model);
     forward_kinematics(model, data, q);
     let mut fext = vec![Force::zero(); model.nbodies()];
@@ -50,12 +87,7 @@ pub fn contact_dynamics_residual<T: Real>(
         let body_force = x.inv_act_force(&world);
         fext[b] = Force::new(fext[b].lin + body_force.lin, fext[b].ang + body_force.ang);
     }
-    let tau = rnea_with_external_forces(model, data, q, v, a, &fext).to_vec();
-    let mut r = tau;
-    for (i, &dof) in model.actuated_dofs().iter().enumerate() {
-        r[dof] -= u[i];
-    }
-    r
+    fext
 }
 
 /// World positions of the contact points at `q` (3 components each).

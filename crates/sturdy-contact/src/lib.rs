@@ -16,8 +16,8 @@ mod gait;
 mod point;
 
 pub use dynamics::{
-    contact_accelerations, contact_dynamics_residual, contact_positions, contact_velocities,
-    friction_cone,
+    contact_accelerations, contact_dynamics_residual, contact_forward_dynamics, contact_positions,
+    contact_velocities, friction_cone,
 };
 pub use gait::{Foot, Gait, GaitError, Schedule, StanceInterval};
 pub use point::{force_axes, force_dim, ContactPoint};

@@ -366,6 +366,16 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
     }
 }
 
+/// The status when no acceptable step exists and the restoration phase cannot help: as
+/// IPOPT, a current point that already meets `acceptable_tol` is returned as `Acceptable`.
+fn failed_restoration(err: f64, options: &Options) -> Status {
+    if err <= options.acceptable_tol {
+        Status::Acceptable
+    } else {
+        Status::RestorationFailed
+    }
+}
+
 fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
@@ -1223,7 +1233,7 @@ fn solve_inner(
         }
         let Some((f_new, augment)) = accepted else {
             if depth > 0 || restorations >= MAX_RESTORATIONS {
-                status = Status::RestorationFailed;
+                status = failed_restoration(err0, options);
                 break;
             }
             restorations += 1;
@@ -1281,7 +1291,7 @@ fn solve_inner(
                     break;
                 }
                 Restored::Failed => {
-                    status = Status::RestorationFailed;
+                    status = failed_restoration(err0, options);
                     break;
                 }
             }

@@ -109,17 +109,23 @@ pub enum ScheduleSpec {
 /// Collocation scheme.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Scheme {
-    /// First-order trapezoidal (Eq 5, thesis Appendix A).
+    /// First-order trapezoidal (Eq 5, thesis Appendix A): `q` and `v` each by the trapezoidal
+    /// rule.
     #[default]
     Trapezoidal,
+    /// Second-order trapezoidal (thesis Appendix B): accelerations linear over an interval,
+    /// `q_{k+1} = q_k + h v_k + h²/6 (2 a_k + a_{k+1})`, `v` by the trapezoidal rule.
+    SecondOrderTrapezoidal,
 }
 
 /// How the dynamics enter.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum DynamicsForm {
-    /// Accelerations are variables; `RNEA(q, v, a) = Sᵀu + Σ J_cᵀ λ_c` at every knot.
+    /// Implicit inverse dynamics: `RNEA(q, v, a) = Sᵀu + Σ J_cᵀ λ_c` at every knot.
     #[default]
     Inverse,
+    /// Forward dynamics as the thesis (Eq 2-3): `a = ABA(q, v, u, λ)` at every knot.
+    Forward,
 }
 
 /// Limits. Position, velocity and torque limits default to the URDF's.

@@ -2,12 +2,17 @@
 //! first-order trapezoidal collocation).
 
 use crate::resolve::ResolvedTask;
-use crate::schema::Condition;
+use crate::schema::{Condition, DynamicsForm, Scheme};
 use sturdy_ad::Var;
-use sturdy_contact::{contact_dynamics_residual, contact_positions, friction_cone};
+use sturdy_contact::{
+    contact_dynamics_residual, contact_forward_dynamics, contact_positions, friction_cone,
+};
 use sturdy_dynamics::Data;
 use sturdy_spatial::Real;
-use sturdy_transcription::{hold_difference, trapezoidal_defect, Block, Term, Transcription};
+use sturdy_transcription::{
+    hold_difference, second_order_trapezoidal_defect, trapezoidal_defect, Block, Term,
+    Transcription,
+};
 
 /// The variable blocks of the transcription.
 #[derive(Clone, Copy, Debug)]
@@ -52,6 +57,7 @@ pub fn transcribe(
     inputs.extend(u.map(|b| (0, b)));
     inputs.extend(lambda.map(|b| (0, b)));
     let contacts = task.contacts.clone();
+    let form = task.task.dynamics;
     let dynamics = tr.add_term(Term::trace("dynamics", tr.layout(), &inputs, 0, |b, _| {
         let mut data = Data::<Var>::new(model);
         let empty: [Var; 0] = [];
@@ -61,12 +67,25 @@ pub fn transcribe(
             (false, true) => b[3],
             _ => &empty,
         };
-        contact_dynamics_residual(model, &mut data, &contacts, b[0], b[1], b[2], ub, lb)
+        match form {
+            DynamicsForm::Inverse => {
+                contact_dynamics_residual(model, &mut data, &contacts, b[0], b[1], b[2], ub, lb)
+            }
+            DynamicsForm::Forward => {
+                let a = contact_forward_dynamics(model, &mut data, &contacts, b[0], b[1], ub, lb);
+                b[2].iter().zip(&a).map(|(&x, &y)| x - y).collect()
+            }
+        }
     }));
     tr.add_constraints(dynamics, &all, |_| vec![], |_| zeros(nv));
 
     // Trapezoidal defects (Eq 5) for q and v.
-    let dq = tr.add_term(trapezoidal_defect("q_defect", tr.layout(), q, v));
+    let dq = tr.add_term(match task.task.scheme {
+        Scheme::Trapezoidal => trapezoidal_defect("q_defect", tr.layout(), q, v),
+        Scheme::SecondOrderTrapezoidal => {
+            second_order_trapezoidal_defect("q_defect", tr.layout(), q, v, a)
+        }
+    });
     let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
     let h: Vec<f64> = (0..n - 1).map(|k| task.h(k)).collect();
     tr.add_constraints(dq, &intervals, |k| vec![h[k]], |_| zeros(nv));

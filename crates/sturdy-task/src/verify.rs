@@ -3,7 +3,7 @@
 
 use crate::guess::Trajectory;
 use crate::resolve::ResolvedTask;
-use crate::schema::Condition;
+use crate::schema::{Condition, Scheme};
 use sturdy_dynamics::{forward_kinematics, frame_jacobian, frame_placement, rnea, Data};
 use sturdy_spatial::Vec3;
 
@@ -143,7 +143,17 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
         if k + 1 < n {
             let h = tr.t[k + 1] - tr.t[k];
             for i in 0..nv {
-                let dq = tr.q[k + 1][i] - tr.q[k][i] - h / 2.0 * (tr.v[k][i] + tr.v[k + 1][i]);
+                let dq = match task.task.scheme {
+                    Scheme::Trapezoidal => {
+                        tr.q[k + 1][i] - tr.q[k][i] - h / 2.0 * (tr.v[k][i] + tr.v[k + 1][i])
+                    }
+                    Scheme::SecondOrderTrapezoidal => {
+                        tr.q[k + 1][i]
+                            - tr.q[k][i]
+                            - h * tr.v[k][i]
+                            - h * h / 6.0 * (2.0 * tr.a[k][i] + tr.a[k + 1][i])
+                    }
+                };
                 let dv = tr.v[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]);
                 r.defect = r.defect.max(dq.abs()).max(dv.abs());
             }

@@ -13,7 +13,39 @@ fn lcg(seed: &mut u64) -> f64 {
 #[test]
 fn jacobian_gradient_and_hessian_match_finite_differences() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tasks/stand_shift.ron");
-    let task = sturdy_task::load_task(path).unwrap();
+    check(sturdy_task::load_task(path).unwrap());
+}
+
+fn variant(dynamics: sturdy_task::DynamicsForm, scheme: sturdy_task::Scheme) {
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tasks/stand_shift.ron"
+    ));
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut task = sturdy_task::parse_task(&text, path).unwrap();
+    task.dynamics = dynamics;
+    task.scheme = scheme;
+    task.knots = 11;
+    check(sturdy_task::resolve(task, path).unwrap());
+}
+
+#[test]
+fn forward_dynamics_derivatives_match_finite_differences() {
+    variant(
+        sturdy_task::DynamicsForm::Forward,
+        sturdy_task::Scheme::Trapezoidal,
+    );
+}
+
+#[test]
+fn second_order_scheme_derivatives_match_finite_differences() {
+    variant(
+        sturdy_task::DynamicsForm::Inverse,
+        sturdy_task::Scheme::SecondOrderTrapezoidal,
+    );
+}
+
+fn check(task: sturdy_task::ResolvedTask) {
     let (mut nlp, _, _) = sturdy_task::build(&task).unwrap();
     let (n, m) = (nlp.num_variables(), nlp.num_constraints());
     let mut x = vec![0.0; n];
@@ -59,6 +91,7 @@ fn jacobian_gradient_and_hessian_match_finite_differences() {
         out
     };
     let (mut worst_j, mut worst_g, mut worst_h) = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst_at = (0, 0, 0.0, 0.0);
     for j in (0..n).step_by(7) {
         let (mut xp, mut xm) = (x.clone(), x.clone());
         xp[j] += eps;
@@ -75,10 +108,20 @@ fn jacobian_gradient_and_hessian_match_finite_differences() {
         let (gp, gm) = (lag_grad(&mut nlp, &xp), lag_grad(&mut nlp, &xm));
         for i in 0..n {
             let fd = (gp[i] - gm[i]) / (2.0 * eps);
-            worst_h = worst_h.max((fd - hes[i * n + j]).abs() / (1.0 + fd.abs()));
+            let e = (fd - hes[i * n + j]).abs() / (1.0 + fd.abs());
+            if e > worst_h {
+                worst_h = e;
+                worst_at = (i, j, fd, hes[i * n + j]);
+            }
         }
     }
     assert!(worst_j < 1e-6, "Jacobian off by {worst_j:e}");
     assert!(worst_g < 1e-6, "gradient off by {worst_g:e}");
-    assert!(worst_h < 1e-5, "Hessian off by {worst_h:e}");
+    let (i, j, fd, an) = worst_at;
+    assert!(
+        worst_h < 1e-5,
+        "Hessian off by {worst_h:e} at {:?} x {:?}: finite differences {fd:e}, tape {an:e}",
+        nlp.describe_variable(i),
+        nlp.describe_variable(j)
+    );
 }

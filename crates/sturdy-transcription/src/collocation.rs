@@ -37,3 +37,31 @@ where
         c.iter().zip(&a).map(|(&c, &a)| c - a).collect()
     })
 }
+
+/// Second-order trapezoidal defect of the positions (thesis Appendix B): with the
+/// accelerations linear over the interval, `q_{k+1} − q_k − h v_k − h²/6 (2 a_k + a_{k+1}) = 0`
+/// (the velocities keep the first-order rule `v_{k+1} − v_k − h/2 (a_k + a_{k+1}) = 0`, which
+/// is the same polynomial's derivative). `h` is the parameter.
+pub fn second_order_trapezoidal_defect(
+    name: &str,
+    layout: &Layout,
+    q: Block,
+    v: Block,
+    a: Block,
+) -> Term {
+    assert!(layout.size(q) == layout.size(v) && layout.size(v) == layout.size(a));
+    Term::trace(
+        name,
+        layout,
+        &[(0, q), (0, v), (0, a), (1, q), (1, a)],
+        1,
+        |b, p| {
+            let h = p[0];
+            let c = h * h * Real::from_f64(1.0 / 6.0);
+            let two: sturdy_ad::Var = Real::from_f64(2.0);
+            (0..b[0].len())
+                .map(|i| b[3][i] - b[0][i] - h * b[1][i] - c * (two * b[2][i] + b[4][i]))
+                .collect()
+        },
+    )
+}
