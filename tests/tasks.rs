@@ -267,3 +267,40 @@ fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
         );
     }
 }
+
+#[test]
+fn per_phase_time_steps() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+    // Coarse for the first second, fine for the second: 40 + 60 intervals = 101 knots.
+    t.time_steps = Some(vec![
+        sturdy_task::TimePhase {
+            duration: 1.0,
+            intervals: 40,
+        },
+        sturdy_task::TimePhase {
+            duration: 1.0,
+            intervals: 60,
+        },
+    ]);
+    let task = sturdy_task::resolve(t.clone(), &path).unwrap();
+    assert!((task.h(0) - 0.025).abs() < 1e-12 && (task.h(99) - 1.0 / 60.0).abs() < 1e-12);
+    let out = solve_task(&task).unwrap();
+    assert_eq!(out.status, Status::Optimal);
+    let v = verify(&task, &out.trajectory);
+    assert!(
+        v.dynamics < 1e-6 && v.defect < 1e-6 && v.conditions < 1e-6,
+        "{v:?}"
+    );
+    // Phases that do not add up are an error naming the field.
+    t.time_steps = Some(vec![sturdy_task::TimePhase {
+        duration: 2.0,
+        intervals: 99,
+    }]);
+    let err = sturdy_task::resolve(t, &path).unwrap_err().to_string();
+    assert!(
+        err.contains("time_steps") && err.contains("100 knots"),
+        "{err}"
+    );
+}

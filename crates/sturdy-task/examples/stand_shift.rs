@@ -40,6 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         friction: 0.7,
         duration: 1.0,
         knots: 51,
+        time_steps: None,
         schedule: ScheduleSpec::Always,
         scheme: Default::default(),
         dynamics: Default::default(),

@@ -162,9 +162,45 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             format!("{} must be positive", task.friction),
         ));
     }
-    let times: Vec<f64> = (0..task.knots)
-        .map(|k| task.duration * k as f64 / (task.knots - 1) as f64)
-        .collect();
+    let times: Vec<f64> = match &task.time_steps {
+        None => (0..task.knots)
+            .map(|k| task.duration * k as f64 / (task.knots - 1) as f64)
+            .collect(),
+        Some(phases) => {
+            let intervals: usize = phases.iter().map(|p| p.intervals).sum();
+            let total: f64 = phases.iter().map(|p| p.duration).sum();
+            if intervals + 1 != task.knots {
+                return Err(invalid(
+                    "time_steps",
+                    format!(
+                        "{intervals} intervals make {} knots, the task has {}",
+                        intervals + 1,
+                        task.knots
+                    ),
+                ));
+            }
+            if (total - task.duration).abs() > 1e-9 * task.duration.max(1.0) {
+                return Err(invalid(
+                    "time_steps",
+                    format!("the phases last {total} s, the task {} s", task.duration),
+                ));
+            }
+            let mut times = vec![0.0];
+            for (i, p) in phases.iter().enumerate() {
+                if p.intervals == 0 || !(p.duration > 0.0) {
+                    return Err(invalid(
+                        &format!("time_steps[{i}]"),
+                        "a phase needs a positive duration and at least one interval".into(),
+                    ));
+                }
+                let t0 = *times.last().unwrap_or(&0.0);
+                for j in 1..=p.intervals {
+                    times.push(t0 + p.duration * j as f64 / p.intervals as f64);
+                }
+            }
+            times
+        }
+    };
     let q_names = model.configuration_names();
     let v_names = model.velocity_names();
     let actuated = model.actuated_dofs();

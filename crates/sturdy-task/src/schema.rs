@@ -21,8 +21,12 @@ pub struct Task {
     pub friction: f64,
     /// Duration (s).
     pub duration: f64,
-    /// Number of knots N (the time step is `duration / (N − 1)`).
+    /// Number of knots N (the time step is `duration / (N − 1)` unless `time_steps` is given).
     pub knots: usize,
+    /// Per-phase time steps: consecutive phases of `duration` seconds split into `intervals`
+    /// equal steps (their durations must add up to `duration`, their intervals to N − 1).
+    #[serde(default)]
+    pub time_steps: Option<Vec<TimePhase>>,
     /// When each contact is in stance.
     #[serde(default)]
     pub schedule: ScheduleSpec,
@@ -50,6 +54,16 @@ pub struct Task {
     /// Solver options (sturdy-nlp's, IPOPT names).
     #[serde(default)]
     pub solver: sturdy_nlp::Options,
+}
+
+/// A phase of equal time steps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimePhase {
+    /// Duration (s).
+    pub duration: f64,
+    /// Number of intervals (time steps) in it.
+    pub intervals: usize,
 }
 
 fn default_friction() -> f64 {
