@@ -8,7 +8,7 @@
 mod common;
 
 use std::io::Write;
-use sturdy_ad::{BinOp, Function, Node, UnOp};
+use sturdy_ad::{Function, Node};
 
 fn main() -> std::io::Result<()> {
     let model = common::planar_biped();
@@ -22,31 +22,8 @@ fn main() -> std::io::Result<()> {
             Node::Input(i) => format!("input {i}"),
             Node::Param(i) => format!("param {i}"),
             Node::Const(bits) => format!("const {:e}", f64::from_bits(bits)),
-            Node::Un(op, a) => {
-                let name = match op {
-                    UnOp::Neg => "neg",
-                    UnOp::Sin => "sin",
-                    UnOp::Cos => "cos",
-                    UnOp::Tan => "tan",
-                    UnOp::Sqrt => "sqrt",
-                    UnOp::Exp => "exp",
-                    UnOp::Ln => "log",
-                    UnOp::Tanh => "tanh",
-                    UnOp::Abs => "fabs",
-                    UnOp::Sign => "sign",
-                };
-                format!("{name} {a}")
-            }
-            Node::Bin(op, a, b) => {
-                let name = match op {
-                    BinOp::Add => "add",
-                    BinOp::Sub => "sub",
-                    BinOp::Mul => "mul",
-                    BinOp::Div => "div",
-                    BinOp::Atan2 => "atan2",
-                };
-                format!("{name} {a} {b}")
-            }
+            Node::Un(op, a) => format!("{} {a}", op.name()),
+            Node::Bin(op, a, b) => format!("{} {a} {b}", op.name()),
             Node::Powi(a, k) => format!("powi {a} {k}"),
         };
         writeln!(out, "{id} {line}")?;

@@ -45,6 +45,37 @@ pub enum BinOp {
     Atan2,
 }
 
+impl UnOp {
+    /// The conventional (C, CasADi) name of the operation, for export.
+    pub fn name(self) -> &'static str {
+        match self {
+            UnOp::Neg => "neg",
+            UnOp::Sin => "sin",
+            UnOp::Cos => "cos",
+            UnOp::Tan => "tan",
+            UnOp::Sqrt => "sqrt",
+            UnOp::Exp => "exp",
+            UnOp::Ln => "log",
+            UnOp::Tanh => "tanh",
+            UnOp::Abs => "fabs",
+            UnOp::Sign => "sign",
+        }
+    }
+}
+
+impl BinOp {
+    /// The operation's name, for export.
+    pub fn name(self) -> &'static str {
+        match self {
+            BinOp::Add => "add",
+            BinOp::Sub => "sub",
+            BinOp::Mul => "mul",
+            BinOp::Div => "div",
+            BinOp::Atan2 => "atan2",
+        }
+    }
+}
+
 /// A node of the graph. Operands always have smaller ids than the node (the order of creation is
 /// a topological order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

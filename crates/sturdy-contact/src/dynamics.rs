@@ -8,6 +8,12 @@ use sturdy_dynamics::{
 use sturdy_model::Model;
 use sturdy_spatial::{Force, Real, Vec3};
 
+/// A contact point's offset in its frame, as constants of the scalar type.
+fn offset_of<T: Real>(point: &ContactPoint) -> Vec3<T> {
+    let [x, y, z] = point.offset;
+    Vec3::from_f64(Vec3::new(x, y, z))
+}
+
 /// The world force vector of contact `c` from its `dim` components (planar: x, z).
 fn world_force<T: Real>(lambda: &[T], dim: usize) -> Vec3<T> {
     if dim == 2 {
@@ -77,11 +83,7 @@ fn contact_wrenches<T: Real>(
         let (body, local) = point.on_body(model);
         let Some(b) = body else { continue };
         let x = data.body_placements[b];
-        let p = x.act_point(&Vec3::new(
-            T::from_f64(local.x()),
-            T::from_f64(local.y()),
-            T::from_f64(local.z()),
-        ));
+        let p = x.act_point(&Vec3::from_f64(local));
         let f = world_force(&lambda[c * dim..(c + 1) * dim], dim);
         let world = Force::new(f, p.cross(&f));
         let body_force = x.inv_act_force(&world);
@@ -102,11 +104,7 @@ pub fn contact_positions<T: Real>(
         .iter()
         .map(|point| {
             let (body, local) = point.on_body(model);
-            let l = Vec3::new(
-                T::from_f64(local.x()),
-                T::from_f64(local.y()),
-                T::from_f64(local.z()),
-            );
+            let l = Vec3::from_f64(local);
             match body {
                 Some(b) => data.body_placements[b].act_point(&l),
                 None => l,
@@ -145,11 +143,7 @@ pub fn contact_velocities<T: Real>(
         .map(|point| {
             let m = frame_velocity(model, data, point.frame);
             let x = frame_placement(model, data, point.frame);
-            let o = x.rot.mul_vec(&Vec3::new(
-                T::from_f64(point.offset[0]),
-                T::from_f64(point.offset[1]),
-                T::from_f64(point.offset[2]),
-            ));
+            let o = x.rot.mul_vec(&offset_of(point));
             m.lin + m.ang.cross(&o)
         })
         .collect()
@@ -172,11 +166,7 @@ pub fn contact_accelerations<T: Real>(
             let vel = frame_velocity(model, data, point.frame);
             let acc = frame_acceleration(model, data, point.frame);
             let x = frame_placement(model, data, point.frame);
-            let r = x.rot.mul_vec(&Vec3::new(
-                T::from_f64(point.offset[0]),
-                T::from_f64(point.offset[1]),
-                T::from_f64(point.offset[2]),
-            ));
+            let r = x.rot.mul_vec(&offset_of(point));
             acc.lin + acc.ang.cross(&r) + vel.ang.cross(&vel.ang.cross(&r))
         })
         .collect()

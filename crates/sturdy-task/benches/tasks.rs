@@ -7,7 +7,9 @@ use std::time::Duration;
 
 fn tasks(c: &mut Criterion) {
     let mut group = c.benchmark_group("solve");
-    group.sample_size(10).measurement_time(Duration::from_secs(20));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
     for name in ["stand_shift", "walk_2m_5steps", "walk_1p5m_ds30"] {
         let path = format!("{}/../../tasks/{name}.ron", env!("CARGO_MANIFEST_DIR"));
         let mut task = sturdy_task::load_task(&path).unwrap();

@@ -6,7 +6,7 @@
 
 use crate::nlp::TrajectoryNlp;
 use std::fmt::Write;
-use sturdy_ad::{BinOp, Node, UnOp};
+use sturdy_ad::Node;
 
 fn num(x: f64) -> String {
     if x.is_finite() {
@@ -43,31 +43,8 @@ impl TrajectoryNlp {
                 Node::Input(i) => format!("[\"input\",{i}]"),
                 Node::Param(i) => format!("[\"param\",{i}]"),
                 Node::Const(bits) => format!("[\"const\",{}]", num(f64::from_bits(bits))),
-                Node::Un(op, a) => {
-                    let name = match op {
-                        UnOp::Neg => "neg",
-                        UnOp::Sin => "sin",
-                        UnOp::Cos => "cos",
-                        UnOp::Tan => "tan",
-                        UnOp::Sqrt => "sqrt",
-                        UnOp::Exp => "exp",
-                        UnOp::Ln => "log",
-                        UnOp::Tanh => "tanh",
-                        UnOp::Abs => "fabs",
-                        UnOp::Sign => "sign",
-                    };
-                    format!("[\"{name}\",{a}]")
-                }
-                Node::Bin(op, a, b) => {
-                    let name = match op {
-                        BinOp::Add => "add",
-                        BinOp::Sub => "sub",
-                        BinOp::Mul => "mul",
-                        BinOp::Div => "div",
-                        BinOp::Atan2 => "atan2",
-                    };
-                    format!("[\"{name}\",{a},{b}]")
-                }
+                Node::Un(op, a) => format!("[\"{}\",{a}]", op.name()),
+                Node::Bin(op, a, b) => format!("[\"{}\",{a},{b}]", op.name()),
                 Node::Powi(a, k) => format!("[\"powi\",{a},{k}]"),
             });
             format!(

@@ -72,15 +72,9 @@ impl Transcription {
     pub fn term(&self, id: TermId) -> &Term {
         &self.terms[id.0]
     }
-    /// Uses `term` as constraints at the base knots `knots`, with parameters `params(k)` and
-    /// bounds `bounds(k) = (lower, upper)` per output.
-    pub fn add_constraints(
-        &mut self,
-        term: TermId,
-        knots: &[usize],
-        params: impl Fn(usize) -> Vec<f64>,
-        bounds: impl Fn(usize) -> (Vec<f64>, Vec<f64>),
-    ) {
+    /// A set of `term` at the base knots `knots` with parameters `params(k)`, checked against
+    /// the term's span and parameter count.
+    fn new_set(&self, term: TermId, knots: &[usize], params: impl Fn(usize) -> Vec<f64>) -> Set {
         let t = &self.terms[term.0];
         let mut set = Set {
             term: term.0,
@@ -95,6 +89,22 @@ impl Transcription {
             let p = params(k);
             assert_eq!(p.len(), t.n_params, "{}: parameters", t.name);
             set.params.extend(p);
+        }
+        set
+    }
+
+    /// Uses `term` as constraints at the base knots `knots`, with parameters `params(k)` and
+    /// bounds `bounds(k) = (lower, upper)` per output.
+    pub fn add_constraints(
+        &mut self,
+        term: TermId,
+        knots: &[usize],
+        params: impl Fn(usize) -> Vec<f64>,
+        bounds: impl Fn(usize) -> (Vec<f64>, Vec<f64>),
+    ) {
+        let mut set = self.new_set(term, knots, params);
+        let t = &self.terms[term.0];
+        for &k in knots {
             let (l, u) = bounds(k);
             assert!(
                 l.len() == t.n_out && u.len() == t.n_out,
@@ -118,21 +128,8 @@ impl Transcription {
     ) {
         let t = &self.terms[term.0];
         assert_eq!(t.n_out, 1, "{}: a cost has one output", t.name);
-        let mut set = Set {
-            term: term.0,
-            knots: knots.to_vec(),
-            params: Vec::new(),
-            lower: Vec::new(),
-            upper: Vec::new(),
-            scale: Vec::new(),
-        };
-        for &k in knots {
-            assert!(k + t.span() < self.layout.knots(), "{}: knot {k}", t.name);
-            let p = params(k);
-            assert_eq!(p.len(), t.n_params, "{}: parameters", t.name);
-            set.params.extend(p);
-            set.scale.push(scale(k));
-        }
+        let mut set = self.new_set(term, knots, params);
+        set.scale = knots.iter().map(|&k| scale(k)).collect();
         if !knots.is_empty() {
             self.costs.push(set);
         }
