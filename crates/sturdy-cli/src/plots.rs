@@ -169,8 +169,8 @@ fn contact_forces(task: &ResolvedTask, r: &ResultFile) -> Result<String, Error> 
     Ok(svg)
 }
 
-/// Stick figures: the robot's links (joint to joint, and to its contact points) in the x-z
-/// plane at evenly spaced knots, shifted apart when the robot does not move much, with the
+/// Stick figures: the robot's links (joint to joint, and to its contact points) seen from the
+/// side (projected on the x-z plane) at evenly spaced knots, shifted apart when the robot does not move much, with the
 /// contact forces as arrows (scaled: body weight = 0.5 m).
 fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String, Error> {
     let model = &task.model;
@@ -185,6 +185,18 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
             .map(|name| r.trajectory.q.get(name).map(|v| v[k]).unwrap_or(0.0))
             .collect()
     };
+    let travel = |axis: &str| {
+        r.trajectory
+            .q
+            .get(axis)
+            .map(|v| v[n - 1] - v[0])
+            .unwrap_or(0.0)
+            .abs()
+    };
+    let side = model.is_planar() || travel("base_x") >= travel("base_y");
+    // The view: from the side (x-z) for planar robots and for motions mostly along x; from the
+    // front (y-z) for 3D motions mostly sideways.
+    let horizontal = |v: &sturdy_spatial::Vec3<f64>| if side { v.x() } else { v.y() };
     // Segments per knot: each body's origin to its parent's, and to its contact points.
     let mut figures = Vec::new();
     for &k in &knots {
@@ -195,7 +207,7 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
             let p = data.body_placements[b].trans;
             if let Some(parent) = j.parent {
                 let pp = data.body_placements[parent].trans;
-                segs.push(((pp.x(), pp.z()), (p.x(), p.z())));
+                segs.push(((horizontal(&pp), pp.z()), (horizontal(&p), p.z())));
             }
         }
         // The heaviest body (the trunk in a humanoid) from its origin to twice its centre of
@@ -213,14 +225,17 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
                 2.0 * c.y(),
                 2.0 * c.z(),
             ));
-            segs.push(((x.trans.x(), x.trans.z()), (tip.x(), tip.z())));
+            segs.push((
+                (horizontal(&x.trans), x.trans.z()),
+                (horizontal(&tip), tip.z()),
+            ));
         }
         for (c, point) in task.contacts.iter().enumerate() {
             let x = frame_placement(model, &data, point.frame);
             let p = x.trans;
             if let Some(b) = model.frames[point.frame].body {
                 let o = data.body_placements[b].trans;
-                segs.push(((o.x(), o.z()), (p.x(), p.z())));
+                segs.push(((horizontal(&o), o.z()), (horizontal(&p), p.z())));
             }
             let _ = c;
         }
@@ -238,11 +253,14 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
                     .map(|v| v[k])
                     .unwrap_or(0.0)
             };
-            let (fx, fz) = (get("x"), get("z"));
+            let (fx, fz) = (get(if side { "x" } else { "y" }), get("z"));
             if task.schedule.in_stance(c, k) && (fx.abs() + fz.abs()) > 1e-6 {
                 arrows.push((
-                    (p.x(), p.z()),
-                    (p.x() + 0.5 * fx / weight, p.z() + 0.5 * fz / weight),
+                    (horizontal(&p), p.z()),
+                    (
+                        horizontal(&p) + 0.5 * fx / weight,
+                        p.z() + 0.5 * fz / weight,
+                    ),
                 ));
             }
         }
@@ -273,7 +291,11 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
         let scale = (width / SIZE.0 as f64).max(height / 380.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                "snapshots (contact forces: body weight = 0.5 m)",
+                if side {
+                    "snapshots, side view (contact forces: body weight = 0.5 m)"
+                } else {
+                    "snapshots, front view (contact forces: body weight = 0.5 m)"
+                },
                 ("sans-serif", 20),
             )
             .margin(10)
@@ -282,7 +304,7 @@ fn snapshots(task: &ResolvedTask, r: &ResultFile, count: usize) -> Result<String
             .build_cartesian_2d(x0..x0 + scale * SIZE.0 as f64, -0.1..-0.1 + scale * 380.0)?;
         chart
             .configure_mesh()
-            .x_desc("x [m]")
+            .x_desc(if side { "x [m]" } else { "y [m]" })
             .y_desc("z [m]")
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
@@ -364,8 +386,7 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
     if !task.contacts.is_empty() {
         add("contact_forces.svg", contact_forces(task, r))?;
     }
-    if task.model.is_planar() {
-        add("snapshots.svg", snapshots(task, r, 5))?;
-    }
+    // Side view (x-z plane): exact for planar robots, a projection for 3D ones.
+    add("snapshots.svg", snapshots(task, r, 5))?;
     Ok(out)
 }
