@@ -251,6 +251,13 @@ fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: 
         })
         .collect();
     let stance = |c: usize, k: usize| task.schedule.in_stance(c, k);
+    // The bodies that carry contact points, in task order.
+    let mut bodies: Vec<Option<usize>> = Vec::new();
+    for &b in &body_of {
+        if !bodies.contains(&b) {
+            bodies.push(b);
+        }
+    }
     // Knots at which each contact's height is pinned to 0, and (contact, world axes) holds.
     let mut height_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
     let mut swing_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
@@ -261,13 +268,7 @@ fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: 
                 swing_knots[c].push(k);
             }
         }
-        let mut bodies: Vec<Option<usize>> = Vec::new();
-        for c in 0..nc {
-            if !bodies.contains(&body_of[c]) {
-                bodies.push(body_of[c]);
-            }
-        }
-        for body in bodies {
+        for &body in &bodies {
             let on: Vec<usize> = (0..nc)
                 .filter(|&c| body_of[c] == body && stance(c, k))
                 .collect();
