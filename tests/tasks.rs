@@ -260,6 +260,10 @@ fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
         let task = sturdy_task::resolve(t, &path).unwrap();
         let out = solve_task(&task).unwrap();
         assert_eq!(out.status, Status::Optimal, "{dynamics:?} {scheme:?}");
+        assert_eq!(
+            out.trajectory.midpoints.is_some(),
+            scheme == sturdy_task::Scheme::HermiteSimpson
+        );
         let v = verify(&task, &out.trajectory);
         assert!(
             v.dynamics < 1e-6 && v.defect < 1e-6 && v.torque < 1e-6 && v.conditions < 1e-6,
@@ -303,4 +307,31 @@ fn per_phase_time_steps() {
         err.contains("time_steps") && err.contains("100 knots"),
         "{err}"
     );
+}
+
+#[test]
+fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+    t.scheme = sturdy_task::Scheme::HermiteSimpson;
+    let task = sturdy_task::resolve(t, &path).unwrap();
+    let out = solve_task(&task).unwrap();
+    assert!(out.converged(), "{:?}", out.status);
+    // The verifier checks the midpoints as well: dynamics, Simpson and Hermite defects, and
+    // the stance points against their place at the interval's first knot.
+    let v = verify(&task, &out.trajectory);
+    assert!(
+        v.dynamics < 1e-6 && v.defect < 1e-6 && v.stance_drift < 1e-6 && v.stance_height < 1e-6,
+        "{v:?}"
+    );
+    assert!(
+        v.friction < 1e-6 && v.force_sign < 1e-6 && v.torque < 1e-6 && v.conditions < 1e-6,
+        "{v:?}"
+    );
+    let m = out.trajectory.midpoints.as_ref().unwrap();
+    assert_eq!(m.q.len(), 50);
+    let n = out.trajectory.t.len() - 1;
+    let dx = q(&task, &out.trajectory, "base_x", n) - q(&task, &out.trajectory, "base_x", 0);
+    assert!((dx - 0.06).abs() < 1e-6);
 }

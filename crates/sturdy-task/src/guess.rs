@@ -19,6 +19,9 @@ pub struct Trajectory {
     pub u: Vec<Vec<f64>>,
     /// Contact forces per knot (`dim` per contact).
     pub lambda: Vec<Vec<f64>>,
+    /// Hermite-Simpson: the values at the interval midpoints (one row per interval, `t` the
+    /// midpoint times).
+    pub midpoints: Option<Box<Trajectory>>,
 }
 
 /// Linear interpolation of key poses at time `t` (held constant outside them).
@@ -110,5 +113,6 @@ fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
         a: vec![vec![0.0; task.model.nv]; n],
         u: vec![vec![0.0; task.actuated.len()]; n],
         lambda,
+        midpoints: None,
     }
 }

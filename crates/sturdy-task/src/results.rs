@@ -115,6 +115,9 @@ pub struct ResultFile {
     pub stages: Vec<StageReport>,
     /// The trajectory (the last iterate, whatever the status).
     pub trajectory: Columns,
+    /// Hermite-Simpson: the values at the interval midpoints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub midpoints: Option<Columns>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -129,6 +132,17 @@ fn columns(names: &[String], rows: &[Vec<f64>]) -> Named<Vec<f64>> {
             .map(|(i, n)| (n.clone(), rows.iter().map(|r| r[i]).collect()))
             .collect(),
     )
+}
+
+fn named_columns(task: &ResolvedTask, tr: &Trajectory) -> Columns {
+    Columns {
+        t: tr.t.clone(),
+        q: columns(&task.q_names, &tr.q),
+        v: columns(&task.v_names, &tr.v),
+        a: columns(&task.v_names, &tr.a),
+        u: columns(&task.u_names, &tr.u),
+        lambda: columns(&task.lambda_names(), &tr.lambda),
+    }
 }
 
 impl ResultFile {
@@ -184,14 +198,8 @@ impl ResultFile {
             },
             status: format!("{:?}", outcome.status),
             stages: outcome.stages.clone(),
-            trajectory: Columns {
-                t: tr.t.clone(),
-                q: columns(&task.q_names, &tr.q),
-                v: columns(&task.v_names, &tr.v),
-                a: columns(&task.v_names, &tr.a),
-                u: columns(&task.u_names, &tr.u),
-                lambda: columns(&task.lambda_names(), &tr.lambda),
-            },
+            trajectory: named_columns(task, tr),
+            midpoints: tr.midpoints.as_ref().map(|m| named_columns(task, m)),
         }
     }
 
@@ -306,5 +314,6 @@ pub fn read_trajectory(path: &Path, task: &ResolvedTask) -> Result<Trajectory, T
         a: rows(&r.trajectory.a, &task.v_names, "a")?,
         u: rows(&r.trajectory.u, &task.u_names, "u")?,
         lambda: rows(&r.trajectory.lambda, &task.lambda_names(), "lambda")?,
+        midpoints: None,
     })
 }

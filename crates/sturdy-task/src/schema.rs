@@ -130,6 +130,10 @@ pub enum Scheme {
     /// Second-order trapezoidal (thesis Appendix B): accelerations linear over an interval,
     /// `q_{k+1} = q_k + h v_k + h²/6 (2 a_k + a_{k+1})`, `v` by the trapezoidal rule.
     SecondOrderTrapezoidal,
+    /// Hermite-Simpson, separated form: midpoint values of every variable, Simpson quadrature
+    /// and Hermite interpolation for `q` and `v`, the dynamics and contact rows at the
+    /// midpoints too (M. Kelly, SIAM Review 59(4), 2017, Sec 4).
+    HermiteSimpson,
 }
 
 /// How the dynamics enter.

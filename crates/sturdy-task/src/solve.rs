@@ -73,21 +73,35 @@ impl Outcome {
 pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedTask) -> Trajectory {
     let layout = nlp.layout();
     let n = layout.knots();
-    let get = |b: Option<sturdy_transcription::Block>| -> Vec<Vec<f64>> {
-        (0..n)
+    let get = |b: Option<sturdy_transcription::Block>, knots: usize| -> Vec<Vec<f64>> {
+        (0..knots)
             .map(|k| match b {
                 Some(b) => x[layout.range(k, b)].to_vec(),
                 None => Vec::new(),
             })
             .collect()
     };
+    let midpoints = blocks.mid.map(|m| {
+        Box::new(Trajectory {
+            t: (0..n - 1)
+                .map(|k| 0.5 * (task.times[k] + task.times[k + 1]))
+                .collect(),
+            q: get(Some(m.q), n - 1),
+            v: get(Some(m.v), n - 1),
+            a: get(Some(m.a), n - 1),
+            u: get(m.u, n - 1),
+            lambda: get(m.lambda, n - 1),
+            midpoints: None,
+        })
+    });
     Trajectory {
         t: task.times.clone(),
-        q: get(Some(blocks.q)),
-        v: get(Some(blocks.v)),
-        a: get(Some(blocks.a)),
-        u: get(blocks.u),
-        lambda: get(blocks.lambda),
+        q: get(Some(blocks.q), n),
+        v: get(Some(blocks.v), n),
+        a: get(Some(blocks.a), n),
+        u: get(blocks.u, n),
+        lambda: get(blocks.lambda, n),
+        midpoints,
     }
 }
 

@@ -10,8 +10,8 @@ use sturdy_contact::{
 use sturdy_dynamics::Data;
 use sturdy_spatial::Real;
 use sturdy_transcription::{
-    hold_difference, second_order_trapezoidal_defect, trapezoidal_defect, Block, Term,
-    Transcription,
+    hermite_simpson_defects, hold_difference, second_order_trapezoidal_defect, trapezoidal_defect,
+    Block, Term, Transcription,
 };
 
 /// The variable blocks of the transcription.
@@ -27,6 +27,37 @@ pub struct Blocks {
     pub u: Option<Block>,
     /// Contact forces (absent without contacts).
     pub lambda: Option<Block>,
+    /// Hermite-Simpson: the interval midpoints' blocks, stored at the interval's first knot
+    /// (fixed to 0 at the last knot, which starts no interval).
+    pub mid: Option<PointBlocks>,
+}
+
+/// The blocks of one collocation point (a knot or a midpoint).
+#[derive(Clone, Copy, Debug)]
+pub struct PointBlocks {
+    /// Generalised coordinates.
+    pub q: Block,
+    /// Generalised velocities.
+    pub v: Block,
+    /// Generalised accelerations.
+    pub a: Block,
+    /// Actuated torques.
+    pub u: Option<Block>,
+    /// Contact forces.
+    pub lambda: Option<Block>,
+}
+
+impl Blocks {
+    /// The knot blocks as a point.
+    pub fn knot(&self) -> PointBlocks {
+        PointBlocks {
+            q: self.q,
+            v: self.v,
+            a: self.a,
+            u: self.u,
+            lambda: self.lambda,
+        }
+    }
 }
 
 /// Lays out Eq 9 for the task: blocks, bounds (9b-9f, 9l), dynamics residual, trapezoidal
@@ -47,80 +78,82 @@ pub fn transcribe(
     let a = tr.add_block("a", nv);
     let u = (nu > 0).then(|| tr.add_block("u", nu));
     let lambda = (nc > 0).then(|| tr.add_block("lambda", nc * dim));
-    let blocks = Blocks { q, v, a, u, lambda };
+    let hermite_simpson = task.task.scheme == Scheme::HermiteSimpson;
+    let mid = hermite_simpson.then(|| PointBlocks {
+        q: tr.add_block("q_mid", nq),
+        v: tr.add_block("v_mid", nv),
+        a: tr.add_block("a_mid", nv),
+        u: (nu > 0).then(|| tr.add_block("u_mid", nu)),
+        lambda: (nc > 0).then(|| tr.add_block("lambda_mid", nc * dim)),
+    });
+    let blocks = Blocks {
+        q,
+        v,
+        a,
+        u,
+        lambda,
+        mid,
+    };
     let all: Vec<usize> = (0..n).collect();
     let intervals: Vec<usize> = (0..n - 1).collect();
     let zeros = |m: usize| (vec![0.0; m], vec![0.0; m]);
 
-    // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 at every knot.
-    let mut inputs = vec![(0, q), (0, v), (0, a)];
-    inputs.extend(u.map(|b| (0, b)));
-    inputs.extend(lambda.map(|b| (0, b)));
-    let contacts = task.contacts.clone();
-    let form = task.task.dynamics;
-    let dynamics = tr.add_term(Term::trace("dynamics", tr.layout(), &inputs, 0, |b, _| {
-        let mut data = Data::<Var>::new(model);
-        let empty: [Var; 0] = [];
-        let ub = if u.is_some() { b[3] } else { &empty };
-        let lb = match (u.is_some(), lambda.is_some()) {
-            (true, true) => b[4],
-            (false, true) => b[3],
-            _ => &empty,
-        };
-        match form {
-            DynamicsForm::Inverse => {
-                contact_dynamics_residual(model, &mut data, &contacts, b[0], b[1], b[2], ub, lb)
-            }
-            DynamicsForm::Forward => {
-                let a = contact_forward_dynamics(model, &mut data, &contacts, b[0], b[1], ub, lb);
-                b[2].iter().zip(&a).map(|(&x, &y)| x - y).collect()
-            }
-        }
-    }));
+    // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 (or a = ABA(q, v, u, λ)) at every knot.
+    let dynamics = dynamics_term(&mut tr, task, blocks.knot(), "dynamics");
     tr.add_constraints(dynamics, &all, |_| vec![], |_| zeros(nv));
+    if let Some(m) = mid {
+        let dynamics = dynamics_term(&mut tr, task, m, "dynamics_mid");
+        tr.add_constraints(dynamics, &intervals, |_| vec![], |_| zeros(nv));
+    }
 
-    // Trapezoidal defects (Eq 5) for q and v.
-    let dq = tr.add_term(match task.task.scheme {
-        Scheme::Trapezoidal => trapezoidal_defect("q_defect", tr.layout(), q, v),
-        Scheme::SecondOrderTrapezoidal => {
-            second_order_trapezoidal_defect("q_defect", tr.layout(), q, v, a)
-        }
-    });
-    let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
+    // Collocation defects: trapezoidal (Eq 5), second-order trapezoidal, or Hermite-Simpson.
     let h: Vec<f64> = (0..n - 1).map(|k| task.h(k)).collect();
-    tr.add_constraints(dq, &intervals, |k| vec![h[k]], |_| zeros(nv));
-    tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
+    if let Some(m) = mid {
+        for (y, ydot, ym, ydotm, name) in [(q, v, m.q, m.v, "q"), (v, a, m.v, m.a, "v")] {
+            let (simpson, hermite) = hermite_simpson_defects(name, tr.layout(), y, ydot, ym, ydotm);
+            for term in [simpson, hermite] {
+                let t = tr.add_term(term);
+                tr.add_constraints(t, &intervals, |k| vec![h[k]], |_| zeros(nv));
+            }
+        }
+    } else {
+        let dq = tr.add_term(match task.task.scheme {
+            Scheme::SecondOrderTrapezoidal => {
+                second_order_trapezoidal_defect("q_defect", tr.layout(), q, v, a)
+            }
+            _ => trapezoidal_defect("q_defect", tr.layout(), q, v),
+        });
+        let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
+        tr.add_constraints(dq, &intervals, |k| vec![h[k]], |_| zeros(nv));
+        tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
+    }
 
     // Contacts: Eq 7a (height 0 in stance), 7c (height >= 0 in swing), the stance point held in
     // place (the position-level form of 7b), and the friction cone (8).
-    contact_terms(&mut tr, task, q, lambda);
+    let selection = contact_terms(&mut tr, task, q, lambda);
+    if let Some(m) = mid {
+        midpoint_contact_terms(&mut tr, task, q, m, &selection);
+    }
 
-    // Bounds: joint ranges (9b), velocity limits, torque limits (9c), λ = 0 in swing (9l).
+    // Bounds: joint ranges (9b), velocity limits, torque limits (9c), λ = 0 in swing (9l); a
+    // midpoint is in stance when both its knots are.
     for k in 0..n {
-        tr.set_bounds(q, k, &task.q_lower, &task.q_upper);
-        let vl: Vec<f64> = task.v_limit.iter().map(|&l| -l).collect();
-        tr.set_bounds(v, k, &vl, &task.v_limit);
-        if let Some(ub) = u {
-            let ul: Vec<f64> = task.u_limit.iter().map(|&l| -l).collect();
-            tr.set_bounds(ub, k, &ul, &task.u_limit);
+        point_bounds(&mut tr, task, blocks.knot(), k, |c| {
+            task.schedule.in_stance(c, k)
+        });
+    }
+    if let Some(m) = mid {
+        for k in 0..n - 1 {
+            point_bounds(&mut tr, task, m, k, |c| {
+                task.schedule.in_stance(c, k) && task.schedule.in_stance(c, k + 1)
+            });
         }
-        if let Some(lb) = lambda {
-            for c in 0..nc {
-                for i in 0..dim {
-                    // In stance λ_z >= 0 (Eq 9d) follows from the cone rows (their sum is
-                    // −2μλ_z <= 0); stating it as a bound too would make three constraints
-                    // active on two variables wherever a contact unloads (the cone's apex),
-                    // which breaks the constraint qualification the solver relies on.
-                    let (lo, up) = if !task.schedule.in_stance(c, k) {
-                        (0.0, 0.0)
-                    } else if i == dim - 1 && dim == 3 {
-                        (0.0, f64::INFINITY)
-                    } else {
-                        (f64::NEG_INFINITY, f64::INFINITY)
-                    };
-                    tr.set_bound(lb, k, c * dim + i, lo, up);
-                }
-            }
+        for b in [Some(m.q), Some(m.v), Some(m.a), m.u, m.lambda]
+            .into_iter()
+            .flatten()
+        {
+            let zero = vec![0.0; tr.layout().size(b)];
+            tr.fix(b, n - 1, &zero);
         }
     }
     // Initial and final conditions (9e, 9f).
@@ -159,56 +192,19 @@ pub fn transcribe(
     // accelerations alternating from knot to knot (the trapezoidal rule cannot see such a
     // zig-zag), a nearly flat valley in which IPOPT, and sturdy, crawl for thousands of
     // iterations. With consistent weights the zig-zag only costs, and the solve converges.
-    let costs = &task.task.costs;
     let weight: Vec<f64> = (0..n)
         .map(|k| {
             let before = if k > 0 { task.h(k - 1) } else { 0.0 };
             let after = if k + 1 < n { task.h(k) } else { 0.0 };
-            (before + after) / (2.0 * task.task.duration)
+            // Simpson gives a knot h/6 of each adjacent interval and the midpoint 4h/6.
+            let share = if hermite_simpson { 1.0 / 6.0 } else { 0.5 };
+            share * (before + after) / task.task.duration
         })
         .collect();
-    let scale = |k: usize| weight[k];
-    let sq = |x: &[Var]| x.iter().fold(Var::from_f64(0.0), |s, &y| s + y * y);
-    if let (Some(ub), true) = (u, costs.torque != 0.0) {
-        let w = costs.torque;
-        let t = tr.add_term(Term::trace(
-            "cost.torque",
-            tr.layout(),
-            &[(0, ub)],
-            0,
-            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
-        ));
-        tr.add_cost(t, &all, |_| vec![], scale);
-    }
-    if let (Some(lb), true) = (lambda, costs.force != 0.0) {
-        let w = costs.force;
-        let t = tr.add_term(Term::trace(
-            "cost.force",
-            tr.layout(),
-            &[(0, lb)],
-            0,
-            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
-        ));
-        tr.add_cost(t, &all, |_| vec![], scale);
-    }
-    if costs.acceleration != 0.0 {
-        let w = costs.acceleration;
-        let t = tr.add_term(Term::trace(
-            "cost.acceleration",
-            tr.layout(),
-            &[(0, a)],
-            0,
-            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
-        ));
-        tr.add_cost(t, &all, |_| vec![], scale);
-    }
-    for &(i, target, w) in &task.track {
-        let name = format!("cost.track.{}", task.q_names[i]);
-        let t = tr.add_term(Term::trace(&name, tr.layout(), &[(0, q)], 0, |b, _| {
-            let e = b[0][i] - Var::from_f64(target);
-            vec![e * e * Var::from_f64(w)]
-        }));
-        tr.add_cost(t, &all, |_| vec![], scale);
+    cost_terms(&mut tr, task, blocks.knot(), "", &all, |k| weight[k]);
+    if let Some(m) = mid {
+        let mid_weight = |k: usize| 4.0 / 6.0 * task.h(k) / task.task.duration;
+        cost_terms(&mut tr, task, m, "_mid", &intervals, mid_weight);
     }
 
     // Initial guess.
@@ -223,6 +219,25 @@ pub fn transcribe(
             tr.set_guess(lb, k, &guess.lambda[k]);
         }
     }
+    if let Some(m) = mid {
+        let avg = |x: &[Vec<f64>], k: usize| -> Vec<f64> {
+            x[k].iter()
+                .zip(&x[k + 1])
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect()
+        };
+        for k in 0..n - 1 {
+            tr.set_guess(m.q, k, &avg(&guess.q, k));
+            tr.set_guess(m.v, k, &avg(&guess.v, k));
+            tr.set_guess(m.a, k, &avg(&guess.a, k));
+            if let Some(ub) = m.u {
+                tr.set_guess(ub, k, &avg(&guess.u, k));
+            }
+            if let Some(lb) = m.lambda {
+                tr.set_guess(lb, k, &avg(&guess.lambda, k));
+            }
+        }
+    }
     (tr, blocks)
 }
 
@@ -235,7 +250,19 @@ pub fn transcribe(
 /// component across the line between the two (taken in the body frame: feet are assumed to
 /// keep their yaw within 45° of the model's). Every stance point is still checked in full
 /// by the verifier.
-fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: Option<Block>) {
+/// Which contact rows [`contact_terms`] imposed: the knots where each point's height is pinned,
+/// and the held (contact, axes) with their intervals' first knots.
+struct ContactSelection {
+    height_knots: Vec<Vec<usize>>,
+    holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>>,
+}
+
+fn contact_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    q: Block,
+    lambda: Option<Block>,
+) -> ContactSelection {
     let model = &task.model;
     let dim = task.force_dim();
     let n = task.times.len();
@@ -396,7 +423,8 @@ fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: 
             |_| (vec![0.0; rows], vec![0.0; rows]),
         );
     }
-    for ((c, axes), knots) in holds {
+    for ((c, axes), knots) in &holds {
+        let (c, axes) = (*c, axes.clone());
         let one = [task.contacts[c].clone()];
         let names = ["x", "y", "z"];
         let label: Vec<&str> = axes.iter().map(|&i| names[i]).collect();
@@ -410,9 +438,214 @@ fn contact_terms(tr: &mut Transcription, task: &ResolvedTask, q: Block, lambda: 
         let rows = axes.len();
         tr.add_constraints(
             hold,
-            &knots,
+            knots,
             |_| vec![],
             |_| (vec![0.0; rows], vec![0.0; rows]),
         );
+    }
+    ContactSelection {
+        height_knots,
+        holds,
+    }
+}
+
+/// Hermite-Simpson: the contact rows at the interval midpoints. A midpoint is in stance when
+/// both its knots are: the heights pinned at its first knot are pinned at it too, and the held
+/// components of the point stay where they are at that knot (`p(qm_k) − p(q_k) = 0`); its
+/// forces lie in the friction cone. Otherwise its height is `>= 0` (its force is 0 by bound).
+fn midpoint_contact_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    q: Block,
+    mid: PointBlocks,
+    selection: &ContactSelection,
+) {
+    let model = &task.model;
+    let dim = task.force_dim();
+    let n = task.times.len();
+    let both =
+        |c: usize, k: usize| task.schedule.in_stance(c, k) && task.schedule.in_stance(c, k + 1);
+    for (c, point) in task.contacts.iter().enumerate() {
+        let one = [point.clone()];
+        let height = tr.add_term(Term::trace(
+            &format!("{}.height_mid", point.name),
+            tr.layout(),
+            &[(0, mid.q)],
+            0,
+            |b, _| {
+                let mut data = Data::<Var>::new(model);
+                vec![contact_positions(model, &mut data, &one, b[0])[0].z()]
+            },
+        ));
+        let pinned: Vec<usize> = (0..n - 1)
+            .filter(|&k| both(c, k) && selection.height_knots[c].contains(&k))
+            .collect();
+        let swing: Vec<usize> = (0..n - 1).filter(|&k| !both(c, k)).collect();
+        tr.add_constraints(height, &pinned, |_| vec![], |_| (vec![0.0], vec![0.0]));
+        tr.add_constraints(
+            height,
+            &swing,
+            |_| vec![],
+            |_| (vec![0.0], vec![f64::INFINITY]),
+        );
+        if let Some(lb) = mid.lambda {
+            let mu = task.task.friction;
+            let cone = tr.add_term(Term::trace(
+                &format!("{}.friction_cone_mid", point.name),
+                tr.layout(),
+                &[(0, lb)],
+                0,
+                |b, _| friction_cone(&b[0][c * dim..(c + 1) * dim], mu),
+            ));
+            let on: Vec<usize> = (0..n - 1).filter(|&k| both(c, k)).collect();
+            let rows = if dim == 2 { 2 } else { 4 };
+            tr.add_constraints(
+                cone,
+                &on,
+                |_| vec![],
+                |_| (vec![f64::NEG_INFINITY; rows], vec![0.0; rows]),
+            );
+        }
+    }
+    for ((c, axes), knots) in &selection.holds {
+        let (c, axes) = (*c, axes.clone());
+        let one = [task.contacts[c].clone()];
+        let names = ["x", "y", "z"];
+        let label: Vec<&str> = axes.iter().map(|&i| names[i]).collect();
+        let name = format!("{}.hold_mid_{}", task.contacts[c].name, label.join(""));
+        let hold = tr.add_term(Term::trace(
+            &name,
+            tr.layout(),
+            &[(0, q), (0, mid.q)],
+            0,
+            |b, _| {
+                let mut data = Data::<Var>::new(model);
+                let p0 = contact_positions(model, &mut data, &one, b[0])[0];
+                let pm = contact_positions(model, &mut data, &one, b[1])[0];
+                let (p0, pm) = ([p0.x(), p0.y(), p0.z()], [pm.x(), pm.y(), pm.z()]);
+                axes.iter().map(|&i| pm[i] - p0[i]).collect()
+            },
+        ));
+        let rows = axes.len();
+        tr.add_constraints(
+            hold,
+            knots,
+            |_| vec![],
+            |_| (vec![0.0; rows], vec![0.0; rows]),
+        );
+    }
+}
+
+/// The dynamics term of one collocation point: `RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c` (inverse)
+/// or `a − ABA(q, v, u, λ)` (forward).
+fn dynamics_term(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    p: PointBlocks,
+    name: &str,
+) -> sturdy_transcription::TermId {
+    let model = &task.model;
+    let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a)];
+    inputs.extend(p.u.map(|b| (0, b)));
+    inputs.extend(p.lambda.map(|b| (0, b)));
+    let contacts = &task.contacts;
+    let form = task.task.dynamics;
+    let (has_u, has_l) = (p.u.is_some(), p.lambda.is_some());
+    tr.add_term(Term::trace(name, tr.layout(), &inputs, 0, |b, _| {
+        let mut data = Data::<Var>::new(model);
+        let empty: [Var; 0] = [];
+        let ub = if has_u { b[3] } else { &empty };
+        let lb = match (has_u, has_l) {
+            (true, true) => b[4],
+            (false, true) => b[3],
+            _ => &empty,
+        };
+        match form {
+            DynamicsForm::Inverse => {
+                contact_dynamics_residual(model, &mut data, contacts, b[0], b[1], b[2], ub, lb)
+            }
+            DynamicsForm::Forward => {
+                let a = contact_forward_dynamics(model, &mut data, contacts, b[0], b[1], ub, lb);
+                b[2].iter().zip(&a).map(|(&x, &y)| x - y).collect()
+            }
+        }
+    }))
+}
+
+/// Bounds of one collocation point at knot `k`: joint ranges (9b), velocity limits, torque
+/// limits (9c), and λ = 0 off contact (9l). In stance λ_z >= 0 (Eq 9d) follows from the cone
+/// rows in a planar model (their sum is −2μλ_z <= 0); stating it as a bound too would make
+/// three constraints active on two variables wherever a contact unloads (the cone's apex),
+/// which breaks the constraint qualification the solver relies on.
+fn point_bounds(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    p: PointBlocks,
+    k: usize,
+    in_stance: impl Fn(usize) -> bool,
+) {
+    let dim = task.force_dim();
+    tr.set_bounds(p.q, k, &task.q_lower, &task.q_upper);
+    let vl: Vec<f64> = task.v_limit.iter().map(|&l| -l).collect();
+    tr.set_bounds(p.v, k, &vl, &task.v_limit);
+    if let Some(ub) = p.u {
+        let ul: Vec<f64> = task.u_limit.iter().map(|&l| -l).collect();
+        tr.set_bounds(ub, k, &ul, &task.u_limit);
+    }
+    if let Some(lb) = p.lambda {
+        for c in 0..task.contacts.len() {
+            for i in 0..dim {
+                let (lo, up) = if !in_stance(c) {
+                    (0.0, 0.0)
+                } else if i == dim - 1 && dim == 3 {
+                    (0.0, f64::INFINITY)
+                } else {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                };
+                tr.set_bound(lb, k, c * dim + i, lo, up);
+            }
+        }
+    }
+}
+
+/// The cost terms of Eq 9a on one collocation point's blocks at `knots`, weighted by
+/// `weight(k)`: `w_u uᵀu + w_λ λᵀλ + w_a aᵀa + Σ w (q_j − target)²`.
+fn cost_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    p: PointBlocks,
+    suffix: &str,
+    knots: &[usize],
+    weight: impl Fn(usize) -> f64 + Copy,
+) {
+    let costs = &task.task.costs;
+    let sq = |x: &[Var]| x.iter().fold(Var::from_f64(0.0), |s, &y| s + y * y);
+    let mut squares = Vec::new();
+    if let (Some(ub), true) = (p.u, costs.torque != 0.0) {
+        squares.push(("cost.torque", ub, costs.torque));
+    }
+    if let (Some(lb), true) = (p.lambda, costs.force != 0.0) {
+        squares.push(("cost.force", lb, costs.force));
+    }
+    if costs.acceleration != 0.0 {
+        squares.push(("cost.acceleration", p.a, costs.acceleration));
+    }
+    for (name, block, w) in squares {
+        let t = tr.add_term(Term::trace(
+            &format!("{name}{suffix}"),
+            tr.layout(),
+            &[(0, block)],
+            0,
+            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
+        ));
+        tr.add_cost(t, knots, |_| vec![], weight);
+    }
+    for &(i, target, w) in &task.track {
+        let name = format!("cost.track.{}{suffix}", task.q_names[i]);
+        let t = tr.add_term(Term::trace(&name, tr.layout(), &[(0, p.q)], 0, |b, _| {
+            let e = b[0][i] - Var::from_f64(target);
+            vec![e * e * Var::from_f64(w)]
+        }));
+        tr.add_cost(t, knots, |_| vec![], weight);
     }
 }

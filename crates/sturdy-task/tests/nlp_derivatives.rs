@@ -38,6 +38,14 @@ fn forward_dynamics_derivatives_match_finite_differences() {
 }
 
 #[test]
+fn hermite_simpson_derivatives_match_finite_differences() {
+    variant(
+        sturdy_task::DynamicsForm::Inverse,
+        sturdy_task::Scheme::HermiteSimpson,
+    );
+}
+
+#[test]
 fn second_order_scheme_derivatives_match_finite_differences() {
     variant(
         sturdy_task::DynamicsForm::Inverse,

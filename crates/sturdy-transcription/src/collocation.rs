@@ -65,3 +65,45 @@ pub fn second_order_trapezoidal_defect(
         },
     )
 }
+
+/// Hermite-Simpson collocation in separated form (M. Kelly, SIAM Review 59(4), 2017, Sec 4):
+/// with `ym`, `ẏm` the values at the interval's midpoint (blocks stored at knot k for the
+/// interval [k, k+1]), the Simpson quadrature `y_{k+1} − y_k − h/6 (ẏ_k + 4 ẏm_k + ẏ_{k+1}) = 0`
+/// and the Hermite interpolation `ym_k − (y_k + y_{k+1})/2 − h/8 (ẏ_k − ẏ_{k+1}) = 0`. Returns
+/// the two terms, each with the time step `h` as its parameter.
+pub fn hermite_simpson_defects(
+    name: &str,
+    layout: &Layout,
+    y: Block,
+    ydot: Block,
+    ym: Block,
+    ydotm: Block,
+) -> (Term, Term) {
+    let simpson = Term::trace(
+        &format!("{name}_simpson"),
+        layout,
+        &[(0, y), (0, ydot), (0, ydotm), (1, y), (1, ydot)],
+        1,
+        |b, p| {
+            let c = p[0] * Real::from_f64(1.0 / 6.0);
+            let four: sturdy_ad::Var = Real::from_f64(4.0);
+            (0..b[0].len())
+                .map(|i| b[3][i] - b[0][i] - c * (b[1][i] + four * b[2][i] + b[4][i]))
+                .collect()
+        },
+    );
+    let hermite = Term::trace(
+        &format!("{name}_hermite"),
+        layout,
+        &[(0, y), (0, ydot), (0, ym), (1, y), (1, ydot)],
+        1,
+        |b, p| {
+            let half: sturdy_ad::Var = Real::from_f64(0.5);
+            let c = p[0] * Real::from_f64(0.125);
+            (0..b[0].len())
+                .map(|i| b[2][i] - half * (b[0][i] + b[3][i]) - c * (b[1][i] - b[4][i]))
+                .collect()
+        },
+    );
+    (simpson, hermite)
+}

@@ -47,7 +47,9 @@ mod layout;
 mod nlp;
 mod term;
 
-pub use collocation::{hold_difference, second_order_trapezoidal_defect, trapezoidal_defect};
+pub use collocation::{
+    hermite_simpson_defects, hold_difference, second_order_trapezoidal_defect, trapezoidal_defect,
+};
 pub use layout::{Block, Layout};
 pub use nlp::{TermStats, TrajectoryNlp, Transcription};
 pub use term::{Term, TermId};
