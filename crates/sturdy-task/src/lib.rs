@@ -39,5 +39,5 @@ pub use schema::*;
 pub use solve::{
     build, extract, nlp_size, solve_task, solve_task_with, NlpSize, Outcome, StageReport,
 };
-pub use transcribe::{transcribe, Blocks};
+pub use transcribe::{transcribe, Blocks, PointBlocks};
 pub use verify::{verify, Verification};

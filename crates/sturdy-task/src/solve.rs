@@ -96,11 +96,11 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
     });
     Trajectory {
         t: task.times.clone(),
-        q: get(Some(blocks.q), n),
-        v: get(Some(blocks.v), n),
-        a: get(Some(blocks.a), n),
-        u: get(blocks.u, n),
-        lambda: get(blocks.lambda, n),
+        q: get(Some(blocks.knot.q), n),
+        v: get(Some(blocks.knot.v), n),
+        a: get(Some(blocks.knot.a), n),
+        u: get(blocks.knot.u, n),
+        lambda: get(blocks.knot.lambda, n),
         midpoints,
     }
 }

@@ -17,16 +17,8 @@ use sturdy_transcription::{
 /// The variable blocks of the transcription.
 #[derive(Clone, Copy, Debug)]
 pub struct Blocks {
-    /// Generalised coordinates.
-    pub q: Block,
-    /// Generalised velocities.
-    pub v: Block,
-    /// Generalised accelerations.
-    pub a: Block,
-    /// Actuated torques (absent without actuated joints).
-    pub u: Option<Block>,
-    /// Contact forces (absent without contacts).
-    pub lambda: Option<Block>,
+    /// The knots' blocks.
+    pub knot: PointBlocks,
     /// Hermite-Simpson: the interval midpoints' blocks, stored at the interval's first knot
     /// (fixed to 0 at the last knot, which starts no interval).
     pub mid: Option<PointBlocks>,
@@ -41,23 +33,10 @@ pub struct PointBlocks {
     pub v: Block,
     /// Generalised accelerations.
     pub a: Block,
-    /// Actuated torques.
+    /// Actuated torques (absent without actuated joints).
     pub u: Option<Block>,
-    /// Contact forces.
+    /// Contact forces (absent without contacts).
     pub lambda: Option<Block>,
-}
-
-impl Blocks {
-    /// The knot blocks as a point.
-    pub fn knot(&self) -> PointBlocks {
-        PointBlocks {
-            q: self.q,
-            v: self.v,
-            a: self.a,
-            u: self.u,
-            lambda: self.lambda,
-        }
-    }
 }
 
 /// Lays out Eq 9 for the task: blocks, bounds (9b-9f, 9l), dynamics residual, trapezoidal
@@ -87,11 +66,7 @@ pub fn transcribe(
         lambda: (nc > 0).then(|| tr.add_block("lambda_mid", nc * dim)),
     });
     let blocks = Blocks {
-        q,
-        v,
-        a,
-        u,
-        lambda,
+        knot: PointBlocks { q, v, a, u, lambda },
         mid,
     };
     let all: Vec<usize> = (0..n).collect();
@@ -99,7 +74,7 @@ pub fn transcribe(
     let zeros = |m: usize| (vec![0.0; m], vec![0.0; m]);
 
     // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 (or a = ABA(q, v, u, λ)) at every knot.
-    let dynamics = dynamics_term(&mut tr, task, blocks.knot(), "dynamics");
+    let dynamics = dynamics_term(&mut tr, task, blocks.knot, "dynamics");
     tr.add_constraints(dynamics, &all, |_| vec![], |_| zeros(nv));
     if let Some(m) = mid {
         let dynamics = dynamics_term(&mut tr, task, m, "dynamics_mid");
@@ -138,7 +113,7 @@ pub fn transcribe(
     // Bounds: joint ranges (9b), velocity limits, torque limits (9c), λ = 0 in swing (9l); a
     // midpoint is in stance when both its knots are.
     for k in 0..n {
-        point_bounds(&mut tr, task, blocks.knot(), k, |c| {
+        point_bounds(&mut tr, task, blocks.knot, k, |c| {
             task.schedule.in_stance(c, k)
         });
     }
@@ -201,7 +176,7 @@ pub fn transcribe(
             share * (before + after) / task.task.duration
         })
         .collect();
-    cost_terms(&mut tr, task, blocks.knot(), "", &all, |k| weight[k]);
+    cost_terms(&mut tr, task, blocks.knot, "", &all, |k| weight[k]);
     if let Some(m) = mid {
         let mid_weight = |k: usize| 4.0 / 6.0 * task.h(k) / task.task.duration;
         cost_terms(&mut tr, task, m, "_mid", &intervals, mid_weight);
