@@ -296,18 +296,8 @@ fn contact_terms(
             }
         }
     }
-    for (c, point) in task.contacts.iter().enumerate() {
-        let one = [point.clone()];
-        let height = tr.add_term(Term::trace(
-            &format!("{}.height", point.name),
-            tr.layout(),
-            &[(0, q)],
-            0,
-            |b, _| {
-                let mut data = Data::<Var>::new(model);
-                vec![contact_positions(model, &mut data, &one, b[0])[0].z()]
-            },
-        ));
+    for c in 0..task.contacts.len() {
+        let height = height_term(tr, task, c, q, "height");
         tr.add_constraints(
             height,
             &height_knots[c],
@@ -321,14 +311,7 @@ fn contact_terms(
             |_| (vec![0.0], vec![f64::INFINITY]),
         );
         if let Some(lb) = lambda {
-            let mu = task.task.friction;
-            let cone = tr.add_term(Term::trace(
-                &format!("{}.friction_cone", point.name),
-                tr.layout(),
-                &[(0, lb)],
-                0,
-                |b, _| friction_cone(&b[0][c * dim..(c + 1) * dim], mu),
-            ));
+            let cone = cone_term(tr, task, c, lb, "friction_cone");
             let on: Vec<usize> = (0..n).filter(|&k| stance(c, k)).collect();
             let rows = if planar { 2 } else { 4 };
             tr.add_constraints(
@@ -369,12 +352,10 @@ fn contact_terms(
     }
     for ((c, comps), knots) in accel {
         let one = [task.contacts[c].clone()];
-        let names = ["x", "y", "z"];
-        let label: Vec<&str> = comps.iter().map(|&i| names[i]).collect();
         let name = format!(
             "{}.stance_acceleration_{}",
             task.contacts[c].name,
-            label.join("")
+            axes_label(&comps)
         );
         let term = tr.add_term(Term::trace(
             &name,
@@ -401,9 +382,7 @@ fn contact_terms(
     for ((c, axes), knots) in &holds {
         let (c, axes) = (*c, axes.clone());
         let one = [task.contacts[c].clone()];
-        let names = ["x", "y", "z"];
-        let label: Vec<&str> = axes.iter().map(|&i| names[i]).collect();
-        let name = format!("{}.hold_{}", task.contacts[c].name, label.join(""));
+        let name = format!("{}.hold_{}", task.contacts[c].name, axes_label(&axes));
         let hold = tr.add_term(hold_difference(&name, tr.layout(), q, |qk| {
             let mut data = Data::<Var>::new(model);
             let p = contact_positions(model, &mut data, &one, qk)[0];
@@ -424,6 +403,47 @@ fn contact_terms(
     }
 }
 
+/// `"xz"` for the axes `[0, 2]`.
+fn axes_label(axes: &[usize]) -> String {
+    axes.iter().map(|&i| ["x", "y", "z"][i]).collect()
+}
+
+/// The height of contact `c`'s point at the configuration block `q` (Eq 7a, 7c).
+fn height_term(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    c: usize,
+    q: Block,
+    kind: &str,
+) -> sturdy_transcription::TermId {
+    let model = &task.model;
+    let one = [task.contacts[c].clone()];
+    let name = format!("{}.{kind}", task.contacts[c].name);
+    tr.add_term(Term::trace(&name, tr.layout(), &[(0, q)], 0, |b, _| {
+        let mut data = Data::<Var>::new(model);
+        vec![contact_positions(model, &mut data, &one, b[0])[0].z()]
+    }))
+}
+
+/// The friction-cone rows (Eq 8) of contact `c`'s force in the force block `lambda`.
+fn cone_term(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    c: usize,
+    lambda: Block,
+    kind: &str,
+) -> sturdy_transcription::TermId {
+    let (dim, mu) = (task.force_dim(), task.task.friction);
+    let name = format!("{}.{kind}", task.contacts[c].name);
+    tr.add_term(Term::trace(
+        &name,
+        tr.layout(),
+        &[(0, lambda)],
+        0,
+        |b, _| friction_cone(&b[0][c * dim..(c + 1) * dim], mu),
+    ))
+}
+
 /// Hermite-Simpson: the contact rows at the interval midpoints. A midpoint is in stance when
 /// both its knots are: the heights pinned at its first knot are pinned at it too, and the held
 /// components of the point stay where they are at that knot (`p(qm_k) − p(q_k) = 0`); its
@@ -440,18 +460,8 @@ fn midpoint_contact_terms(
     let n = task.times.len();
     let both =
         |c: usize, k: usize| task.schedule.in_stance(c, k) && task.schedule.in_stance(c, k + 1);
-    for (c, point) in task.contacts.iter().enumerate() {
-        let one = [point.clone()];
-        let height = tr.add_term(Term::trace(
-            &format!("{}.height_mid", point.name),
-            tr.layout(),
-            &[(0, mid.q)],
-            0,
-            |b, _| {
-                let mut data = Data::<Var>::new(model);
-                vec![contact_positions(model, &mut data, &one, b[0])[0].z()]
-            },
-        ));
+    for c in 0..task.contacts.len() {
+        let height = height_term(tr, task, c, mid.q, "height_mid");
         let pinned: Vec<usize> = (0..n - 1)
             .filter(|&k| both(c, k) && selection.height_knots[c].contains(&k))
             .collect();
@@ -464,14 +474,7 @@ fn midpoint_contact_terms(
             |_| (vec![0.0], vec![f64::INFINITY]),
         );
         if let Some(lb) = mid.lambda {
-            let mu = task.task.friction;
-            let cone = tr.add_term(Term::trace(
-                &format!("{}.friction_cone_mid", point.name),
-                tr.layout(),
-                &[(0, lb)],
-                0,
-                |b, _| friction_cone(&b[0][c * dim..(c + 1) * dim], mu),
-            ));
+            let cone = cone_term(tr, task, c, lb, "friction_cone_mid");
             let on: Vec<usize> = (0..n - 1).filter(|&k| both(c, k)).collect();
             let rows = if dim == 2 { 2 } else { 4 };
             tr.add_constraints(
@@ -485,9 +488,7 @@ fn midpoint_contact_terms(
     for ((c, axes), knots) in &selection.holds {
         let (c, axes) = (*c, axes.clone());
         let one = [task.contacts[c].clone()];
-        let names = ["x", "y", "z"];
-        let label: Vec<&str> = axes.iter().map(|&i| names[i]).collect();
-        let name = format!("{}.hold_mid_{}", task.contacts[c].name, label.join(""));
+        let name = format!("{}.hold_mid_{}", task.contacts[c].name, axes_label(&axes));
         let hold = tr.add_term(Term::trace(
             &name,
             tr.layout(),

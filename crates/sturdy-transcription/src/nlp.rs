@@ -459,6 +459,41 @@ impl TrajectoryNlp {
         (layout.name(b), k, i - layout.range(k, b).start)
     }
 
+    /// Evaluates every constraint set's value tape (rows of `g`) or Jacobian tape (entries in
+    /// the order of the Jacobian pattern) into `out`.
+    fn eval_constraint_sets(&mut self, x: &[f64], jacobian: bool, out: &mut [f64]) {
+        let t0 = Instant::now();
+        for e in 0..self.evals.len() {
+            let (ni, count) = self.gather(true, e, x);
+            let ev = &self.evals[e];
+            let set = &self.tr.constraints[e];
+            let term = &self.tr.terms[ev.term];
+            let (tape, ws, start, len) = if jacobian {
+                let nnz = count * term.jacobian.pattern.len();
+                (
+                    &term.jacobian.tape,
+                    &mut self.workspaces[ev.term].1,
+                    ev.jac0,
+                    nnz,
+                )
+            } else {
+                (
+                    &term.value,
+                    &mut self.workspaces[ev.term].0,
+                    ev.row0,
+                    count * term.n_out,
+                )
+            };
+            tape.eval_many(
+                ws,
+                &self.xs[..ni],
+                &set.params,
+                &mut out[start..start + len],
+            );
+        }
+        self.eval_time += t0.elapsed().as_secs_f64();
+    }
+
     /// Gathers the inputs of one set into `xs`, its parameters (and `weights`, for the Hessian)
     /// into `ps`.
     fn gather(&mut self, constraint: bool, e: usize, x: &[f64]) -> (usize, usize) {
@@ -541,44 +576,14 @@ impl Problem for TrajectoryNlp {
         finite(grad, "objective gradient")
     }
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        let t0 = Instant::now();
-        for e in 0..self.evals.len() {
-            let (ni, count) = self.gather(true, e, x);
-            let ev = &self.evals[e];
-            let set = &self.tr.constraints[e];
-            let term = &self.tr.terms[ev.term];
-            let rows = count * term.n_out;
-            let ws = &mut self.workspaces[ev.term].0;
-            term.value.eval_many(
-                ws,
-                &self.xs[..ni],
-                &set.params,
-                &mut g[ev.row0..ev.row0 + rows],
-            );
-        }
-        self.eval_time += t0.elapsed().as_secs_f64();
+        self.eval_constraint_sets(x, false, g);
         finite(g, "constraints")
     }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         self.jac_pattern.clone()
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
-        let t0 = Instant::now();
-        for e in 0..self.evals.len() {
-            let (ni, count) = self.gather(true, e, x);
-            let ev = &self.evals[e];
-            let set = &self.tr.constraints[e];
-            let term = &self.tr.terms[ev.term];
-            let nnz = count * term.jacobian.pattern.len();
-            let ws = &mut self.workspaces[ev.term].1;
-            term.jacobian.tape.eval_many(
-                ws,
-                &self.xs[..ni],
-                &set.params,
-                &mut values[ev.jac0..ev.jac0 + nnz],
-            );
-        }
-        self.eval_time += t0.elapsed().as_secs_f64();
+        self.eval_constraint_sets(x, true, values);
         finite(values, "constraint Jacobian")
     }
     fn hessian_pattern(&self) -> Vec<(usize, usize)> {
