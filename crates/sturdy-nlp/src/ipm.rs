@@ -832,6 +832,7 @@ fn solve_inner(
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let mut delta_w_last = 0.0f64;
+    let mut singular_streak = 0usize;
     let mut acceptable_count = 0;
     let status;
     // Number of bounds that carry barrier terms (fixed for the solve).
@@ -1032,6 +1033,19 @@ fn solve_inner(
             zero: 0,
         };
         let (mut delta_w, mut delta_c) = (0.0f64, 0.0f64);
+        // A matrix that was singular without regularisation in the last iterations is so by
+        // structure (a zero pivot of the non-pivoting LDLᵀ at the same place): start from the
+        // regularisation that worked, and try without it again only now and then. The
+        // iterates are the same; one factorisation per iteration is saved.
+        let skip_unregularized = singular_streak >= 2 && singular_streak % 10 != 0;
+        if skip_unregularized {
+            delta_c = 1e-8 * mu.powf(0.25);
+            delta_w = if delta_w_last == 0.0 {
+                0.0
+            } else {
+                (delta_w_last / 3.0).max(1e-20)
+            };
+        }
         let mut factored = false;
         for attempt in 0..60 {
             for i in 0..nw {
@@ -1049,6 +1063,13 @@ fn solve_inner(
                 Ok(i) => i,
                 Err(_) => break,
             };
+            if attempt == 0 {
+                singular_streak = if skip_unregularized || inertia.zero > 0 {
+                    singular_streak + 1
+                } else {
+                    0
+                };
+            }
             if inertia == wanted {
                 factored = true;
                 break;
