@@ -114,21 +114,53 @@ pub fn solve(
     }
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     let check = verify(&task, &outcome.trajectory);
-    let stage = &outcome.stages[0];
+    for stage in &outcome.stages {
+        println!(
+            "{} [{}]: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}; set-up {:.3} s, solve {:.3} s (evaluations {:.3} s, linear algebra {:.3} s in {} factorisations)",
+            task.task.name,
+            stage.name,
+            stage.status,
+            stage.iterations,
+            stage.objective,
+            stage.constraint_violation,
+            stage.setup_time,
+            stage.solve_time,
+            stage.eval_time,
+            stage.linalg_time,
+            stage.factorizations,
+        );
+    }
     println!(
-        "{}: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}",
-        task.task.name, stage.status, stage.iterations, stage.objective, stage.constraint_violation
-    );
-    println!(
-        "time: {:.3} s from reading the task to the results (set-up {:.3} s, solve {:.3} s: evaluations {:.3} s, linear algebra {:.3} s in {} factorisations){}",
+        "time: {:.3} s from reading the task to the results{}",
         t_solved,
-        stage.setup_time,
-        stage.solve_time,
-        stage.eval_time,
-        stage.linalg_time,
-        stage.factorizations,
-        if plots { format!("; plots {:.3} s", t0.elapsed().as_secs_f64() - t_solved) } else { String::new() }
+        if plots {
+            format!("; plots {:.3} s", t0.elapsed().as_secs_f64() - t_solved)
+        } else {
+            String::new()
+        }
     );
+    if let Some(r) = &result.robustness {
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
+        let nlp = r
+            .rho
+            .as_ref()
+            .map(|rho| {
+                format!(
+                    ", robust NLP's ρ {:.2} N (slack down to {:.2} N)",
+                    mean(rho),
+                    r.slack
+                        .as_ref()
+                        .map(|s| s.iter().cloned().fold(0.0, f64::min))
+                        .unwrap_or(0.0)
+                )
+            })
+            .unwrap_or_default();
+        println!(
+            "robustness: mean SUF magnitude (exact ρ) {:.2} N, smallest {:.2} N{nlp}",
+            mean(&r.rho_exact),
+            r.rho_exact.iter().cloned().fold(f64::INFINITY, f64::min),
+        );
+    }
     println!(
         "check (f64 dynamics): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
         check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque

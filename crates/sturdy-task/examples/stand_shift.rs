@@ -64,6 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             print_level: 0,
             ..Default::default()
         },
+        robustness: None,
     };
     // Relative paths in a task start at the task's folder: here the workspace root.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");

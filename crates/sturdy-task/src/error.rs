@@ -58,6 +58,14 @@ pub enum TaskError {
         /// What is wrong.
         message: String,
     },
+    /// The robustness metric's cone program failed.
+    #[error("robustness metric at knot {knot}: {source}")]
+    Metric {
+        /// The knot.
+        knot: usize,
+        /// What the conic solver said.
+        source: sturdy_robust::RobustError,
+    },
 }
 
 fn suggest(c: &[String]) -> String {

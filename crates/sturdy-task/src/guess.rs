@@ -22,6 +22,19 @@ pub struct Trajectory {
     /// Hermite-Simpson: the values at the interval midpoints (one row per interval, `t` the
     /// midpoint times).
     pub midpoints: Option<Box<Trajectory>>,
+    /// The robustness term's variables, where the task has one.
+    pub robust: Option<RobustKnots>,
+}
+
+/// The robustness term's variables per knot (Eq 28 and the slack of Eq 30).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustKnots {
+    /// `K̄_λ` per knot, row-major (`nc · dim` rows, `nκ` columns).
+    pub kbar: Vec<Vec<f64>>,
+    /// `ρ` per knot (N).
+    pub rho: Vec<f64>,
+    /// The slack `s` per knot (N).
+    pub slack: Vec<f64>,
 }
 
 /// Linear interpolation of key poses at time `t` (held constant outside them).
@@ -114,5 +127,6 @@ fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
         u: vec![vec![0.0; task.actuated.len()]; n],
         lambda,
         midpoints: None,
+        robust: None,
     }
 }

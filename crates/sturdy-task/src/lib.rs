@@ -30,14 +30,16 @@ mod transcribe;
 mod verify;
 
 pub use error::{closest, TaskError};
-pub use guess::{initial_guess, Trajectory};
+pub use guess::{initial_guess, RobustKnots, Trajectory};
 pub use resolve::{load_task, parse_task, resolve, ResolvedCondition, ResolvedTask};
 pub use results::{
     read_trajectory, write_files, Columns, Named, ResolvedBounds, ResultFile, RobotInfo,
+    RobustnessColumns,
 };
 pub use schema::*;
 pub use solve::{
-    build, extract, nlp_size, solve_task, solve_task_with, NlpSize, Outcome, StageReport,
+    build, extract, nlp_size, robustness_metric, solve_task, solve_task_with, suf_problem, NlpSize,
+    Outcome, StageReport,
 };
-pub use transcribe::{transcribe, Blocks, PointBlocks};
+pub use transcribe::{transcribe, Blocks, PointBlocks, RobustBlocks};
 pub use verify::{verify, Verification};

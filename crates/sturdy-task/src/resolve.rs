@@ -90,7 +90,9 @@ pub(crate) fn fnv1a(bytes: &[u8]) -> String {
 
 /// Parses a task from RON text; `path` is used in messages and to resolve relative paths.
 pub fn parse_task(text: &str, path: &Path) -> Result<Task, TaskError> {
-    let options = ron::Options::default();
+    // Optional fields are written as their value (`robustness: (weight: 1.0)`), not `Some(..)`.
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     options
         .from_str::<Task>(text)
         .map_err(|e| TaskError::Syntax {

@@ -118,6 +118,61 @@ pub struct ResultFile {
     /// Hermite-Simpson: the values at the interval midpoints.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub midpoints: Option<Columns>,
+    /// Tasks with a robustness term: ρ, the slack and the SUF per knot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<RobustnessColumns>,
+}
+
+/// The robustness of the trajectory per knot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobustnessColumns {
+    /// `ρ` of the robust NLP (N; its rows are smoothed, conservative by at most sqrt(ε));
+    /// absent when no robust stage ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho: Option<Vec<f64>>,
+    /// The slack `s` of the robust NLP (N).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slack: Option<Vec<f64>>,
+    /// The exact `ρ` at the trajectory: the SUF magnitude (N), from the unsmoothed cone
+    /// program per knot.
+    pub rho_exact: Vec<f64>,
+    /// The SUF direction per knot, per push axis (`null` where `ρ = 0`).
+    pub suf_direction: Named<Vec<Option<f64>>>,
+    /// The limit the SUF meets per knot (`"torque <actuator>"`, `"friction <contact> <row>"`).
+    pub binding: Vec<Option<String>>,
+    /// `K̄_λ` of the exact metric, `<contact>.<axis>.<push axis>` (N).
+    pub kbar: Named<Vec<f64>>,
+}
+
+fn robustness_columns(task: &ResolvedTask, outcome: &Outcome) -> Option<RobustnessColumns> {
+    let metric = outcome.metric.as_ref()?;
+    let axes = sturdy_contact::force_axes(&task.model);
+    let robust = outcome.trajectory.robust.as_ref();
+    let kbar_names: Vec<String> = task
+        .lambda_names()
+        .iter()
+        .flat_map(|l| axes.iter().map(move |a| format!("{l}.{a}")))
+        .collect();
+    let kbar_rows: Vec<Vec<f64>> = metric.iter().map(|m| m.kbar.clone()).collect();
+    Some(RobustnessColumns {
+        rho: robust.map(|r| r.rho.clone()),
+        slack: robust.map(|r| r.slack.clone()),
+        rho_exact: metric.iter().map(|m| m.rho).collect(),
+        suf_direction: Named(
+            axes.iter()
+                .enumerate()
+                .map(|(j, a)| {
+                    let col = metric
+                        .iter()
+                        .map(|m| m.direction.as_ref().map(|d| d[j]))
+                        .collect();
+                    (a.to_string(), col)
+                })
+                .collect(),
+        ),
+        binding: metric.iter().map(|m| m.binding.clone()).collect(),
+        kbar: columns(&kbar_names, &kbar_rows),
+    })
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -200,6 +255,7 @@ impl ResultFile {
             stages: outcome.stages.clone(),
             trajectory: named_columns(task, tr),
             midpoints: tr.midpoints.as_ref().map(|m| named_columns(task, m)),
+            robustness: robustness_columns(task, outcome),
         }
     }
 
@@ -221,6 +277,22 @@ impl ResultFile {
                 cols.push(c);
             }
         }
+        let mut extra: Vec<Vec<f64>> = Vec::new();
+        if let Some(r) = &self.robustness {
+            for (name, col) in [("rho", &r.rho), ("slack", &r.slack)] {
+                if let Some(c) = col {
+                    header.push(name.into());
+                    extra.push(c.clone());
+                }
+            }
+            header.push("rho_exact".into());
+            extra.push(r.rho_exact.clone());
+            for (axis, col) in &r.suf_direction.0 {
+                header.push(format!("suf.{axis}"));
+                extra.push(col.iter().map(|x| x.unwrap_or(f64::NAN)).collect());
+            }
+        }
+        cols.extend(extra.iter());
         let mut s = header.join(",");
         s.push('\n');
         for k in 0..tr.t.len() {
@@ -315,5 +387,6 @@ pub fn read_trajectory(path: &Path, task: &ResolvedTask) -> Result<Trajectory, T
         u: rows(&r.trajectory.u, &task.u_names, "u")?,
         lambda: rows(&r.trajectory.lambda, &task.lambda_names(), "lambda")?,
         midpoints: None,
+        robust: None,
     })
 }

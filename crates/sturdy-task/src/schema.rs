@@ -54,6 +54,62 @@ pub struct Task {
     /// Solver options (sturdy-nlp's, IPOPT names).
     #[serde(default)]
     pub solver: sturdy_nlp::Options,
+    /// Robustness against pushes on the centre of mass (Eq 10-31); absent: the non-robust
+    /// optimisation of Eq 9.
+    #[serde(default)]
+    pub robustness: Option<Robustness>,
+}
+
+/// The robustness term and how the robust trajectory is found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robustness {
+    /// `w_ρ` of Eq 31a (per N of the radius, time-averaged as the other costs).
+    #[serde(default = "one")]
+    pub weight: f64,
+    /// `w_s` of Eq 31a (per N² of the slack).
+    #[serde(default = "default_slack_weight")]
+    pub slack_weight: f64,
+    /// `ε` (N²) of the smooth norm `sqrt(xᵀx + ε)` in Eq 22 and 25: each row is conservative
+    /// by at most `sqrt(ε)`. Too small a value makes the curvature at the kink `1/sqrt(ε)`
+    /// large where contacts unload, and the solve cycles.
+    #[serde(default = "default_smoothing")]
+    pub smoothing: f64,
+    /// Weight (per N²) of `‖K̄_λ‖²`, which pins the directions of `K̄_λ` that the constraints
+    /// leave free (the robust NLP is otherwise flat along them).
+    #[serde(default = "default_kbar_regularization")]
+    pub regularization: f64,
+    /// How the robust trajectory is found.
+    #[serde(default)]
+    pub pipeline: Pipeline,
+    /// Solver options of the robust stage (default: the task's, with the bound push of a warm
+    /// start, 1e-6).
+    #[serde(default)]
+    pub solver: Option<sturdy_nlp::Options>,
+}
+
+fn default_slack_weight() -> f64 {
+    10.0
+}
+
+fn default_smoothing() -> f64 {
+    10.0
+}
+
+fn default_kbar_regularization() -> f64 {
+    1e-6
+}
+
+/// How the robust trajectory is found (Section II-C).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Pipeline {
+    /// The thesis's three stages: the non-robust solve (Eq 9), the metric at that fixed
+    /// trajectory (Eq 30, solved exactly as a cone program per knot), the robust solve
+    /// (Eq 31) started from both.
+    #[default]
+    ThreeStage,
+    /// The robust solve alone, from the task's guess (the thesis's proposed speed-up).
+    Direct,
 }
 
 /// A phase of equal time steps.

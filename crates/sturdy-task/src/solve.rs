@@ -1,12 +1,14 @@
 //! Solving a task: transcribe, solve, extract the trajectory.
 
 use crate::error::TaskError;
-use crate::guess::{initial_guess, Trajectory};
+use crate::guess::{initial_guess, RobustKnots, Trajectory};
 use crate::resolve::ResolvedTask;
+use crate::schema::Pipeline;
 use crate::transcribe::{transcribe, Blocks};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use sturdy_nlp::{solve_with_backend, Backend, Solution, Status};
+use sturdy_robust::{suf_radius, KnotRobustness, KnotState, SufProblem};
 use sturdy_transcription::TrajectoryNlp;
 
 /// Size of an NLP.
@@ -60,6 +62,8 @@ pub struct Outcome {
     pub trajectory: Trajectory,
     /// Per stage.
     pub stages: Vec<StageReport>,
+    /// The exact robustness metric per knot of the trajectory (tasks with a robustness term).
+    pub metric: Option<Vec<KnotRobustness>>,
 }
 
 impl Outcome {
@@ -92,9 +96,16 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
             u: get(m.u, n - 1),
             lambda: get(m.lambda, n - 1),
             midpoints: None,
+            robust: None,
         })
     });
+    let robust = blocks.robust.map(|rb| crate::guess::RobustKnots {
+        kbar: get(Some(rb.kbar), n),
+        rho: get(Some(rb.rho), n).iter().map(|r| r[0]).collect(),
+        slack: get(Some(rb.slack), n).iter().map(|r| r[0]).collect(),
+    });
     Trajectory {
+        robust,
         t: task.times.clone(),
         q: get(Some(blocks.knot.q), n),
         v: get(Some(blocks.knot.v), n),
@@ -117,7 +128,7 @@ pub fn nlp_size(nlp: &TrajectoryNlp) -> NlpSize {
     }
 }
 
-/// Transcribes the task and assembles its NLP, with the time that took.
+/// Transcribes the task and assembles its NLP from its initial guess, with the time that took.
 pub fn build(task: &ResolvedTask) -> Result<(TrajectoryNlp, Blocks, f64), TaskError> {
     let t0 = Instant::now();
     let guess = initial_guess(task)?;
@@ -126,12 +137,21 @@ pub fn build(task: &ResolvedTask) -> Result<(TrajectoryNlp, Blocks, f64), TaskEr
     Ok((nlp, blocks, t0.elapsed().as_secs_f64()))
 }
 
-/// Solves the task (Eq 9) with the given backend.
-pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome, TaskError> {
-    let (mut nlp, blocks, setup_time) = build(task)?;
+/// One solver stage: transcribe from `guess`, solve with `options`, extract.
+fn solve_stage(
+    task: &ResolvedTask,
+    guess: &Trajectory,
+    name: &str,
+    options: &sturdy_nlp::Options,
+    backend: Backend,
+) -> (Status, Trajectory, StageReport) {
+    let t0 = Instant::now();
+    let (tr, blocks) = transcribe(task, guess);
+    let mut nlp = tr.build();
+    let setup_time = t0.elapsed().as_secs_f64();
     let size = nlp_size(&nlp);
     log::info!(
-        "{}: {} knots, {} variables, {} constraints, Jacobian {} non-zeros, Hessian {} (set up in {:.3} s)",
+        "{} ({name}): {} knots, {} variables, {} constraints, Jacobian {} non-zeros, Hessian {} (set up in {:.3} s)",
         task.task.name,
         task.times.len(),
         size.variables,
@@ -140,10 +160,10 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
         size.hessian_nnz,
         setup_time
     );
-    let sol: Solution = solve_with_backend(&mut nlp, &task.task.solver, backend);
+    let sol: Solution = solve_with_backend(&mut nlp, options, backend);
     let trajectory = extract(&nlp, &blocks, &sol.x, task);
     let stage = StageReport {
-        name: "trajectory".into(),
+        name: name.into(),
         status: format!("{:?}", sol.status),
         iterations: sol.iterations,
         restorations: sol.restorations,
@@ -156,14 +176,161 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
         linalg_time: sol.stats.linalg_time,
         factorizations: sol.stats.factorizations,
     };
+    (sol.status, trajectory, stage)
+}
+
+/// The exact robustness metric (Eq 30 without smoothing, a cone program per knot) along a
+/// trajectory, with the SUF direction per knot.
+pub fn robustness_metric(
+    task: &ResolvedTask,
+    trajectory: &Trajectory,
+) -> Result<Vec<KnotRobustness>, TaskError> {
+    let problem = suf_problem(task);
+    (0..task.times.len())
+        .map(|k| {
+            let stance: Vec<bool> = (0..task.contacts.len())
+                .map(|c| task.schedule.in_stance(c, k))
+                .collect();
+            let knot = KnotState {
+                q: &trajectory.q[k],
+                u: &trajectory.u[k],
+                lambda: &trajectory.lambda[k],
+                stance: &stance,
+            };
+            suf_radius(&problem, &knot).map_err(|source| TaskError::Metric { knot: k, source })
+        })
+        .collect()
+}
+
+/// The robot, contacts and limits of the task, as the robustness code needs them.
+pub fn suf_problem(task: &ResolvedTask) -> SufProblem<'_> {
+    SufProblem {
+        model: &task.model,
+        contacts: &task.contacts,
+        friction: task.task.friction,
+        torque_limit: &task.u_limit,
+    }
+}
+
+/// Solves the task with the given backend: Eq 9, or with a robustness term the pipeline it
+/// asks for (Section II-C): the three stages (non-robust solve, exact metric at that
+/// trajectory, robust solve started from both) or the robust solve alone.
+pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome, TaskError> {
+    let spec = task
+        .task
+        .robustness
+        .clone()
+        .filter(|_| !task.contacts.is_empty());
+    let Some(spec) = spec else {
+        let guess = initial_guess(task)?;
+        let (status, trajectory, stage) =
+            solve_stage(task, &guess, "trajectory", &task.task.solver, backend);
+        return Ok(Outcome {
+            status,
+            trajectory,
+            stages: vec![stage],
+            metric: None,
+        });
+    };
+    let mut stages = Vec::new();
+    let (status, trajectory) = match spec.pipeline {
+        Pipeline::ThreeStage => {
+            let mut plain = task.clone();
+            plain.task.robustness = None;
+            let guess = initial_guess(&plain)?;
+            let (status, first, stage) =
+                solve_stage(&plain, &guess, "trajectory", &task.task.solver, backend);
+            stages.push(stage);
+            if !matches!(status, Status::Optimal | Status::Acceptable) {
+                return Ok(Outcome {
+                    status,
+                    trajectory: first,
+                    stages,
+                    metric: None,
+                });
+            }
+            // Stage 2: the metric at the fixed trajectory, exactly.
+            let t0 = Instant::now();
+            let metric = robustness_metric(task, &first)?;
+            let elapsed = t0.elapsed().as_secs_f64();
+            let mean = metric.iter().map(|m| m.rho).sum::<f64>() / metric.len() as f64;
+            log::info!(
+                "{} (metric): mean ρ {:.2} N over {} knots in {:.3} s",
+                task.task.name,
+                mean,
+                metric.len(),
+                elapsed
+            );
+            stages.push(StageReport {
+                name: "metric".into(),
+                status: "Optimal".into(),
+                iterations: 0,
+                restorations: 0,
+                objective: -mean,
+                constraint_violation: 0.0,
+                size: NlpSize {
+                    variables: 0,
+                    constraints: 0,
+                    jacobian_nnz: 0,
+                    hessian_nnz: 0,
+                },
+                setup_time: 0.0,
+                solve_time: elapsed,
+                eval_time: 0.0,
+                linalg_time: 0.0,
+                factorizations: 0,
+            });
+            if spec.weight == 0.0 {
+                // No weight on ρ: the non-robust trajectory is the answer (with its metric).
+                return Ok(Outcome {
+                    status,
+                    trajectory: first,
+                    stages,
+                    metric: Some(metric),
+                });
+            }
+            // Stage 3: the robust solve, from the trajectory and its metric. The exact K̄ and
+            // ρ meet the smoothed rows once the slack takes up the smoothing, sqrt(ε).
+            let mut guess = first;
+            guess.robust = Some(RobustKnots {
+                kbar: metric.iter().map(|m| m.kbar.clone()).collect(),
+                rho: metric.iter().map(|m| m.rho).collect(),
+                slack: vec![-spec.smoothing.sqrt(); metric.len()],
+            });
+            // A warm start's bound push: IPOPT's 1e-2 pushes every variable on a bound
+            // (straight knees, active slacks) far into the interior. The monotone barrier
+            // update: the adaptive one stalls here at the kinks of the smoothed norms.
+            let options = spec.solver.clone().unwrap_or_else(|| sturdy_nlp::Options {
+                bound_push: 1e-6,
+                bound_frac: 1e-6,
+                mu_strategy: sturdy_nlp::MuStrategy::Monotone,
+                ..task.task.solver.clone()
+            });
+            let (status, robust, stage) = solve_stage(task, &guess, "robust", &options, backend);
+            stages.push(stage);
+            (status, robust)
+        }
+        Pipeline::Direct => {
+            let guess = initial_guess(task)?;
+            let options = spec
+                .solver
+                .clone()
+                .unwrap_or_else(|| task.task.solver.clone());
+            let (status, robust, stage) = solve_stage(task, &guess, "robust", &options, backend);
+            stages.push(stage);
+            (status, robust)
+        }
+    };
+    let metric = Some(robustness_metric(task, &trajectory)?);
     Ok(Outcome {
-        status: sol.status,
+        status,
         trajectory,
-        stages: vec![stage],
+        stages,
+        metric,
     })
 }
 
-/// Solves the task (Eq 9) with sturdy's own solver.
+/// Solves the task with sturdy's own solver.
 pub fn solve_task(task: &ResolvedTask) -> Result<Outcome, TaskError> {
     solve_task_with(task, Backend::default())
 }

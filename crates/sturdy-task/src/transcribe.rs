@@ -22,6 +22,19 @@ pub struct Blocks {
     /// Hermite-Simpson: the interval midpoints' blocks, stored at the interval's first knot
     /// (fixed to 0 at the last knot, which starts no interval).
     pub mid: Option<PointBlocks>,
+    /// The robustness term's blocks (Eq 28), where the task has one.
+    pub robust: Option<RobustBlocks>,
+}
+
+/// The robustness term's blocks at each knot.
+#[derive(Clone, Copy, Debug)]
+pub struct RobustBlocks {
+    /// `K̄_λ`, row-major: `nc · dim` rows, `nκ` columns (Eq 27).
+    pub kbar: Block,
+    /// `ρ` (N).
+    pub rho: Block,
+    /// The slack `s` of Eq 30 (N).
+    pub slack: Block,
 }
 
 /// The blocks of one collocation point (a knot or a midpoint).
@@ -65,9 +78,19 @@ pub fn transcribe(
         u: (nu > 0).then(|| tr.add_block("u_mid", nu)),
         lambda: (nc > 0).then(|| tr.add_block("lambda_mid", nc * dim)),
     });
+    let spec = task.task.robustness.as_ref();
+    let robust = spec.filter(|_| nc > 0).map(|_| {
+        let nk = sturdy_robust::kappa_dim(model);
+        RobustBlocks {
+            kbar: tr.add_block("kbar", nc * dim * nk),
+            rho: tr.add_block("rho", 1),
+            slack: tr.add_block("slack", 1),
+        }
+    });
     let blocks = Blocks {
         knot: PointBlocks { q, v, a, u, lambda },
         mid,
+        robust,
     };
     let all: Vec<usize> = (0..n).collect();
     let intervals: Vec<usize> = (0..n - 1).collect();
@@ -177,6 +200,9 @@ pub fn transcribe(
         })
         .collect();
     cost_terms(&mut tr, task, blocks.knot, "", &all, |k| weight[k]);
+    if let (Some(rb), Some(spec)) = (robust, spec) {
+        robustness_terms(&mut tr, task, spec, blocks.knot, rb, guess, &weight);
+    }
     if let Some(m) = mid {
         let mid_weight = |k: usize| 4.0 / 6.0 * task.h(k) / task.task.duration;
         cost_terms(&mut tr, task, m, "_mid", &intervals, mid_weight);
@@ -624,4 +650,170 @@ fn cost_terms(
         }));
         tr.add_cost(t, knots, |_| vec![], weight);
     }
+}
+
+/// The robustness term of Eq 31 at every knot: Eq 24 (the unactuated rows) and Eq 25 (the
+/// torque rows) in one term, Eq 22 (the friction rows) per contact in stance, `K̄_λ = 0` for
+/// contacts off the ground (Eq 31p), `ρ >= 0`, `s <= 0` (the slack only relaxes), and the
+/// cost `−w_ρ ρ + w_s s² + w_K ‖K̄_λ‖²` with the knots' time weights. At knots where the
+/// stance points cannot balance a push of every direction (one point down; see
+/// [`sturdy_robust::resists_every_direction`], judged at the guess), `ρ = 0` is forced by
+/// Eq 24 anyway: the knot's `ρ`, `K̄_λ` and `s` are fixed to 0 and its rows left out, which
+/// keeps the constraint Jacobian of full rank.
+#[allow(clippy::too_many_arguments)]
+fn robustness_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    spec: &crate::schema::Robustness,
+    p: PointBlocks,
+    rb: RobustBlocks,
+    guess: &crate::guess::Trajectory,
+    weight: &[f64],
+) {
+    let model = &task.model;
+    let n = task.times.len();
+    let (nc, dim) = (task.contacts.len(), task.force_dim());
+    let nk = sturdy_robust::kappa_dim(model);
+    let eps = spec.smoothing;
+    let problem = sturdy_robust::SufProblem {
+        model,
+        contacts: &task.contacts,
+        friction: task.task.friction,
+        torque_limit: &task.u_limit,
+    };
+    let stance =
+        |k: usize| -> Vec<bool> { (0..nc).map(|c| task.schedule.in_stance(c, k)).collect() };
+    let active: Vec<usize> = (0..n)
+        .filter(|&k| sturdy_robust::resists_every_direction(&problem, &guess.q[k], &stance(k)))
+        .collect();
+    let unactuated = problem.unactuated();
+    let limited = problem.limited_actuators();
+    let (act_index, act_dof): (Vec<usize>, Vec<usize>) = limited.iter().copied().unzip();
+    let contacts = &task.contacts;
+    // Eq 24 and 25.
+    let mut inputs = vec![(0, p.q), (0, rb.kbar), (0, rb.rho), (0, rb.slack)];
+    inputs.extend(p.u.map(|b| (0, b)));
+    let has_u = p.u.is_some();
+    let balance = tr.add_term(Term::trace(
+        "robust.balance_torque",
+        tr.layout(),
+        &inputs,
+        0,
+        |b, _| {
+            let mut data = Data::<Var>::new(model);
+            let jac = sturdy_robust::force_jacobians(model, &mut data, contacts, b[0]);
+            let g = sturdy_robust::disturbance_map(&jac, b[1], b[2][0]);
+            let mut rows = sturdy_robust::unactuated_balance(&g, nk, &unactuated);
+            if has_u {
+                let u: Vec<Var> = act_index.iter().map(|&i| b[4][i]).collect();
+                rows.extend(sturdy_robust::torque_margins(
+                    &g, nk, &act_dof, &u, b[3][0], eps,
+                ));
+            }
+            rows
+        },
+    ));
+    let n_balance = unactuated.len() * nk;
+    let mut upper = vec![0.0; n_balance];
+    let mut lower = vec![0.0; n_balance];
+    if has_u {
+        for &i in &act_index {
+            upper.extend([task.u_limit[i], task.u_limit[i]]);
+            lower.extend([f64::NEG_INFINITY, f64::NEG_INFINITY]);
+        }
+    }
+    tr.add_constraints(
+        balance,
+        &active,
+        |_| vec![],
+        |_| (lower.clone(), upper.clone()),
+    );
+    // Eq 22 per contact, at its stance knots.
+    if let Some(lb) = p.lambda {
+        let mu = task.task.friction;
+        for c in 0..nc {
+            let name = format!("{}.robust_friction", contacts[c].name);
+            let term = tr.add_term(Term::trace(
+                &name,
+                tr.layout(),
+                &[(0, lb), (0, rb.kbar), (0, rb.slack)],
+                0,
+                |b, _| {
+                    let rows = c * dim * nk..(c + 1) * dim * nk;
+                    sturdy_robust::friction_margins(
+                        &b[0][c * dim..(c + 1) * dim],
+                        &b[1][rows],
+                        nk,
+                        mu,
+                        b[2][0],
+                        eps,
+                    )
+                },
+            ));
+            let on: Vec<usize> = active
+                .iter()
+                .copied()
+                .filter(|&k| task.schedule.in_stance(c, k))
+                .collect();
+            let m = if dim == 2 { 2 } else { 4 };
+            tr.add_constraints(
+                term,
+                &on,
+                |_| vec![],
+                |_| (vec![f64::NEG_INFINITY; m], vec![0.0; m]),
+            );
+        }
+    }
+    // Bounds, fixed knots and the guess.
+    for k in 0..n {
+        let fixed = !active.contains(&k);
+        let sk = stance(k);
+        for c in 0..nc {
+            for i in 0..dim * nk {
+                let off = !sk[c] || fixed;
+                let (lo, up) = if off {
+                    (0.0, 0.0)
+                } else {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                };
+                tr.set_bound(rb.kbar, k, c * dim * nk + i, lo, up);
+            }
+        }
+        if fixed {
+            tr.fix(rb.rho, k, &[0.0]);
+            tr.fix(rb.slack, k, &[0.0]);
+        } else {
+            tr.set_bounds(rb.rho, k, &[0.0], &[f64::INFINITY]);
+            tr.set_bounds(rb.slack, k, &[f64::NEG_INFINITY], &[0.0]);
+        }
+        let (kbar, rho, slack) = match &guess.robust {
+            Some(r) if !fixed => (r.kbar[k].clone(), r.rho[k], r.slack[k]),
+            _ => (
+                vec![0.0; nc * dim * nk],
+                0.0,
+                if fixed { 0.0 } else { -eps.sqrt() },
+            ),
+        };
+        tr.set_guess(rb.kbar, k, &kbar);
+        tr.set_guess(rb.rho, k, &[rho]);
+        tr.set_guess(rb.slack, k, &[slack]);
+    }
+    // Cost (Eq 31a).
+    let (w_rho, w_s, w_k) = (spec.weight, spec.slack_weight, spec.regularization);
+    let cost = tr.add_term(Term::trace(
+        "cost.robustness",
+        tr.layout(),
+        &[(0, rb.kbar), (0, rb.rho), (0, rb.slack)],
+        0,
+        |b, _| {
+            let kk = b[0].iter().fold(Var::from_f64(0.0), |s, &x| s + x * x);
+            let s = b[2][0];
+            vec![
+                Var::from_f64(-w_rho) * b[1][0]
+                    + Var::from_f64(w_s) * s * s
+                    + Var::from_f64(w_k) * kk,
+            ]
+        },
+    ));
+    tr.add_cost(cost, &active, |_| vec![], |k| weight[k]);
 }

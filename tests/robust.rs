@@ -1,0 +1,102 @@
+//! The robust pipeline end to end (Section II-C): the three stages solve, the trajectory passes
+//! the independent checker, and its ρ passes an independent check: at every knot, every CoM
+//! push of magnitude 0.99 ρ in 360 directions is absorbed by *some* change of torques and
+//! contact forces within the limits with the motion unchanged (one LP per direction, Clarabel,
+//! contact Jacobians from the inverse dynamics), and the largest such radius is at least ρ.
+
+#![allow(clippy::needless_range_loop)]
+
+use std::path::PathBuf;
+use sturdy_task::{load_task, solve_task, suf_problem, verify, Outcome, ResolvedTask};
+
+fn task(name: &str) -> ResolvedTask {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../tasks/{name}.ron"));
+    load_task(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+/// Solves the robust task, checks the trajectory and its ρ at every knot; returns the outcome.
+fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
+    let task = task(name);
+    let out = solve_task(&task).unwrap();
+    for s in &out.stages {
+        println!(
+            "{name} [{}]: {} after {} iterations",
+            s.name, s.status, s.iterations
+        );
+    }
+    assert_eq!(out.stages.len(), 3, "{name}: three stages");
+    assert!(out.converged(), "{name}: {:?}", out.status);
+    let v = verify(&task, &out.trajectory);
+    assert!(v.dynamics < 1e-6 && v.defect < 1e-6, "{name}: {v:?}");
+    assert!(v.friction < 1e-6 && v.torque < 1e-6, "{name}: {v:?}");
+    let robust = out
+        .trajectory
+        .robust
+        .as_ref()
+        .expect("the robust variables");
+    let metric = out.metric.as_ref().expect("the exact metric");
+    let problem = suf_problem(&task);
+    let tr = &out.trajectory;
+    let mut worst_ratio = f64::INFINITY;
+    for k in 0..tr.t.len() {
+        let stance: Vec<bool> = (0..task.contacts.len())
+            .map(|c| task.schedule.in_stance(c, k))
+            .collect();
+        let knot = sturdy_robust::KnotState {
+            q: &tr.q[k],
+            u: &tr.u[k],
+            lambda: &tr.lambda[k],
+            stance: &stance,
+        };
+        let rho = robust.rho[k];
+        let check = sturdy_robust::check_radius(&problem, &knot, rho, 360).unwrap();
+        assert!(
+            check.absorbed,
+            "{name} knot {k}: a push of 0.99 ρ = {:.3} N is not absorbed in every direction: {check:?}",
+            0.99 * rho
+        );
+        // The NLP's ρ and the exact (unsmoothed) one never exceed the true radius.
+        let tol = 1e-6 * check.radius.max(1.0);
+        assert!(
+            rho <= check.radius + tol,
+            "{name} knot {k}: ρ {rho} > radius {}",
+            check.radius
+        );
+        assert!(
+            metric[k].rho <= check.radius + tol,
+            "{name} knot {k}: exact ρ > radius"
+        );
+        if check.radius > 0.0 {
+            worst_ratio = worst_ratio.min(rho / check.radius);
+        }
+    }
+    println!(
+        "{name}: mean ρ {:.2} N (NLP), {:.2} N (exact); smallest ρ / radius {:.3}",
+        mean(&robust.rho),
+        mean(&metric.iter().map(|m| m.rho).collect::<Vec<_>>()),
+        worst_ratio
+    );
+    (task, out)
+}
+
+#[test]
+fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
+    let (_task, out) = solve_and_check_rho("stand_shift_robust");
+    // Stage 2 measured the non-robust trajectory (its objective is −mean ρ).
+    let non_robust = -out.stages[1].objective;
+    let robust = mean(
+        &out.metric
+            .unwrap()
+            .iter()
+            .map(|m| m.rho)
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        robust > non_robust,
+        "robust mean ρ {robust} vs non-robust {non_robust}"
+    );
+}
