@@ -1063,6 +1063,9 @@ fn solve_inner(
                 Ok(i) => i,
                 Err(_) => break,
             };
+            log::trace!(
+                "inertia correction {attempt}: {inertia:?}, δ_w {delta_w:e}, δ_c {delta_c:e}"
+            );
             if attempt == 0 {
                 singular_streak = if skip_unregularized || inertia.zero > 0 {
                     singular_streak + 1
@@ -1127,7 +1130,9 @@ fn solve_inner(
         }
         let tau = C.tau_min.max(1.0 - mu);
         rhs_top.copy_from_slice(&rhs[..nw]);
-        kkt.solve(&mut rhs, options.max_refinement_steps);
+        let rhs_norm = norm_inf(&rhs);
+        let residual = kkt.solve(&mut rhs, options.max_refinement_steps);
+        log::trace!("KKT solve: residual {residual:.2e} of right-hand side {rhs_norm:.2e}");
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
         dy.copy_from_slice(&rhs[nw..]);
