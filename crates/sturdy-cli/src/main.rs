@@ -3,6 +3,7 @@
 mod inspect;
 mod plots;
 mod solve;
+mod sweep;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -45,6 +46,21 @@ enum Command {
         #[arg(long, default_value = "sturdy")]
         backend: String,
     },
+    /// The weight sweep (Fig 3): the robust pipeline for several w_ρ from one shared
+    /// non-robust solve; writes sweep.json, sweep.csv, suf_per_weight.csv and plots.
+    Sweep {
+        /// The task file (RON); its robustness options, with w_ρ replaced.
+        task: PathBuf,
+        /// The weights w_ρ, comma-separated (0: the non-robust trajectory).
+        #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,2,5")]
+        weights: Vec<f64>,
+        /// Output folder (default: results/<task name>/sweep).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Solver backend (see `solve`).
+        #[arg(long, default_value = "sturdy")]
+        backend: String,
+    },
     /// Validate a task file without solving: print the resolved schedule and the NLP's size.
     Check {
         /// The task file (RON).
@@ -81,7 +97,11 @@ impl From<Base> for FloatingBase {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The solves of a sweep run in parallel: their logs would interleave, so only warnings
+    // unless asked for more.
+    let quiet = matches!(cli.command, Command::Sweep { .. });
     let level = match cli.verbose {
+        0 if quiet => log::LevelFilter::Warn,
         0 => log::LevelFilter::Info,
         1 => log::LevelFilter::Debug,
         _ => log::LevelFilter::Trace,
@@ -99,6 +119,12 @@ fn main() -> ExitCode {
             no_plots,
             backend,
         } => solve::solve(&task, out, !no_plots, &backend),
+        Command::Sweep {
+            task,
+            weights,
+            out,
+            backend,
+        } => sweep::run(&task, &weights, out, &backend),
         Command::Check { task, export } => solve::check(&task, export.as_deref()).map(|()| true),
     };
     match result {

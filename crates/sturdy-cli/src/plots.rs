@@ -22,8 +22,9 @@ type Error = Box<dyn std::error::Error>;
 
 /// Line plot of named series over time; `shade` marks time intervals (stance) per series
 /// group as a light band under the curves.
-fn line_plot(
+pub(crate) fn line_plot(
     title: &str,
+    x_label: &str,
     y_label: &str,
     t: &[f64],
     series: &[(String, &Vec<f64>)],
@@ -45,15 +46,16 @@ fn line_plot(
         let pad = ((hi - lo) * 0.05).max(1e-9);
         let (lo, hi) = (lo - pad, hi + pad);
         let t_end = t.last().copied().unwrap_or(1.0);
+        let t_start = t.first().copied().unwrap_or(0.0).min(0.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, lo..hi)?;
+            .build_cartesian_2d(t_start..t_end, lo..hi)?;
         chart
             .configure_mesh()
-            .x_desc("time [s]")
+            .x_desc(x_label)
             .y_desc(y_label)
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
@@ -93,6 +95,36 @@ fn stance_intervals(task: &ResolvedTask, c: usize) -> Vec<(f64, f64)> {
         .into_iter()
         .map(|(a, b)| (task.times[a], task.times[b]))
         .collect()
+}
+
+/// Time intervals in which contact points on two or more bodies are in stance (double stance).
+pub(crate) fn double_stance(task: &ResolvedTask) -> Vec<(f64, f64)> {
+    let n = task.times.len();
+    let double: Vec<bool> = (0..n)
+        .map(|k| {
+            let mut bodies: Vec<Option<usize>> = Vec::new();
+            for (c, p) in task.contacts.iter().enumerate() {
+                let b = p.on_body(&task.model).0;
+                if task.schedule.in_stance(c, k) && !bodies.contains(&b) {
+                    bodies.push(b);
+                }
+            }
+            bodies.len() >= 2
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < n {
+        if double[k] {
+            let start = k;
+            while k + 1 < n && double[k + 1] {
+                k += 1;
+            }
+            out.push((task.times[start], task.times[k]));
+        }
+        k += 1;
+    }
+    out
 }
 
 /// Contact forces: one panel per contact point, its stance phases shaded.
@@ -365,6 +397,7 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
         "joint_angles.svg",
         line_plot(
             "joint angles",
+            "time [s]",
             "angle [rad] / position [m]",
             t,
             &named_series(&r.trajectory.q, false),
@@ -376,6 +409,7 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
             "torques.svg",
             line_plot(
                 "joint torques",
+                "time [s]",
                 "torque [N m]",
                 t,
                 &named_series(&r.trajectory.u, false),
@@ -385,6 +419,23 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
     }
     if !task.contacts.is_empty() {
         add("contact_forces.svg", contact_forces(task, r))?;
+    }
+    if let Some(rob) = &r.robustness {
+        let mut series = vec![("SUF magnitude (exact ρ)".to_string(), &rob.rho_exact)];
+        if let Some(rho) = &rob.rho {
+            series.push(("ρ of the robust NLP".to_string(), rho));
+        }
+        add(
+            "suf.svg",
+            line_plot(
+                "smallest unrejectable force (grey: double stance)",
+                "time [s]",
+                "force [N]",
+                t,
+                &series,
+                &double_stance(task),
+            ),
+        )?;
     }
     // Side view (x-z plane): exact for planar robots, a projection for 3D ones.
     add("snapshots.svg", snapshots(task, r, 5))?;

@@ -5,7 +5,7 @@ use sturdy_nlp::Backend;
 use sturdy_task::{load_task, solve_task_with, verify, write_files, ResolvedTask, ResultFile};
 
 /// The default output folder of a task: `results/<task name>`.
-fn default_out(task: &ResolvedTask) -> PathBuf {
+pub(crate) fn default_out(task: &ResolvedTask) -> PathBuf {
     PathBuf::from("results").join(&task.task.name)
 }
 
@@ -73,7 +73,7 @@ pub fn check(path: &Path, export: Option<&Path>) -> Result<(), String> {
     Ok(())
 }
 
-fn backend(name: &str) -> Result<Backend, String> {
+pub(crate) fn backend(name: &str) -> Result<Backend, String> {
     match name {
         "sturdy" => Ok(Backend::Sturdy),
         #[cfg(feature = "ripopt")]

@@ -26,6 +26,7 @@ mod resolve;
 mod results;
 mod schema;
 mod solve;
+mod sweep;
 mod transcribe;
 mod verify;
 
@@ -38,8 +39,9 @@ pub use results::{
 };
 pub use schema::*;
 pub use solve::{
-    build, extract, nlp_size, robustness_metric, solve_task, solve_task_with, suf_problem, NlpSize,
-    Outcome, StageReport,
+    build, extract, metric_stage, nlp_size, robustness_metric, solve_nominal, solve_robust_from,
+    solve_task, solve_task_with, suf_problem, NlpSize, Outcome, StageReport,
 };
+pub use sweep::{sweep_weights, Sweep, SweepPoint};
 pub use transcribe::{transcribe, Blocks, PointBlocks, RobustBlocks};
 pub use verify::{verify, Verification};

@@ -88,6 +88,19 @@ pub struct Robustness {
     pub solver: Option<sturdy_nlp::Options>,
 }
 
+impl Default for Robustness {
+    fn default() -> Self {
+        Robustness {
+            weight: 1.0,
+            slack_weight: default_slack_weight(),
+            smoothing: default_smoothing(),
+            regularization: default_kbar_regularization(),
+            pipeline: Pipeline::default(),
+            solver: None,
+        }
+    }
+}
+
 fn default_slack_weight() -> f64 {
     10.0
 }

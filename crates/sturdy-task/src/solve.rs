@@ -219,6 +219,88 @@ pub fn suf_problem(task: &ResolvedTask) -> SufProblem<'_> {
     }
 }
 
+/// Stage 1 of the robust pipeline: the task without its robustness term (Eq 9).
+pub fn solve_nominal(
+    task: &ResolvedTask,
+    backend: Backend,
+) -> Result<(Status, Trajectory, StageReport), TaskError> {
+    let mut plain = task.clone();
+    plain.task.robustness = None;
+    let guess = initial_guess(&plain)?;
+    Ok(solve_stage(
+        &plain,
+        &guess,
+        "trajectory",
+        &task.task.solver,
+        backend,
+    ))
+}
+
+/// Stage 2: the metric at a fixed trajectory (Eq 30), exactly, per knot.
+pub fn metric_stage(
+    task: &ResolvedTask,
+    trajectory: &Trajectory,
+) -> Result<(Vec<KnotRobustness>, StageReport), TaskError> {
+    let t0 = Instant::now();
+    let metric = robustness_metric(task, trajectory)?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    let mean = metric.iter().map(|m| m.rho).sum::<f64>() / metric.len().max(1) as f64;
+    log::info!(
+        "{} (metric): mean ρ {:.2} N over {} knots in {:.3} s",
+        task.task.name,
+        mean,
+        metric.len(),
+        elapsed
+    );
+    let stage = StageReport {
+        name: "metric".into(),
+        status: "Optimal".into(),
+        iterations: 0,
+        restorations: 0,
+        objective: -mean,
+        constraint_violation: 0.0,
+        size: NlpSize {
+            variables: 0,
+            constraints: 0,
+            jacobian_nnz: 0,
+            hessian_nnz: 0,
+        },
+        setup_time: 0.0,
+        solve_time: elapsed,
+        eval_time: 0.0,
+        linalg_time: 0.0,
+        factorizations: 0,
+    };
+    Ok((metric, stage))
+}
+
+/// Stage 3: the robust solve (Eq 31) from a trajectory and its metric. The exact `K̄` and `ρ`
+/// meet the smoothed rows once the slack takes up the smoothing, `sqrt(ε)`.
+pub fn solve_robust_from(
+    task: &ResolvedTask,
+    spec: &crate::schema::Robustness,
+    first: &Trajectory,
+    metric: &[KnotRobustness],
+    backend: Backend,
+) -> (Status, Trajectory, StageReport) {
+    let mut guess = first.clone();
+    guess.robust = Some(RobustKnots {
+        kbar: metric.iter().map(|m| m.kbar.clone()).collect(),
+        rho: metric.iter().map(|m| m.rho).collect(),
+        slack: vec![-spec.smoothing.sqrt(); metric.len()],
+    });
+    // A warm start's bound push: IPOPT's 1e-2 pushes every variable on a bound (straight
+    // knees, active slacks) far into the interior. The monotone barrier update: the adaptive
+    // one stalls here at the kinks of the smoothed norms.
+    let options = spec.solver.clone().unwrap_or_else(|| sturdy_nlp::Options {
+        bound_push: 1e-6,
+        bound_frac: 1e-6,
+        mu_strategy: sturdy_nlp::MuStrategy::Monotone,
+        ..task.task.solver.clone()
+    });
+    solve_stage(task, &guess, "robust", &options, backend)
+}
+
 /// Solves the task with the given backend: Eq 9, or with a robustness term the pipeline it
 /// asks for (Section II-C): the three stages (non-robust solve, exact metric at that
 /// trajectory, robust solve started from both) or the robust solve alone.
@@ -242,11 +324,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
     let mut stages = Vec::new();
     let (status, trajectory) = match spec.pipeline {
         Pipeline::ThreeStage => {
-            let mut plain = task.clone();
-            plain.task.robustness = None;
-            let guess = initial_guess(&plain)?;
-            let (status, first, stage) =
-                solve_stage(&plain, &guess, "trajectory", &task.task.solver, backend);
+            let (status, first, stage) = solve_nominal(task, backend)?;
             stages.push(stage);
             if !matches!(status, Status::Optimal | Status::Acceptable) {
                 return Ok(Outcome {
@@ -256,37 +334,8 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
                     metric: None,
                 });
             }
-            // Stage 2: the metric at the fixed trajectory, exactly.
-            let t0 = Instant::now();
-            let metric = robustness_metric(task, &first)?;
-            let elapsed = t0.elapsed().as_secs_f64();
-            let mean = metric.iter().map(|m| m.rho).sum::<f64>() / metric.len() as f64;
-            log::info!(
-                "{} (metric): mean ρ {:.2} N over {} knots in {:.3} s",
-                task.task.name,
-                mean,
-                metric.len(),
-                elapsed
-            );
-            stages.push(StageReport {
-                name: "metric".into(),
-                status: "Optimal".into(),
-                iterations: 0,
-                restorations: 0,
-                objective: -mean,
-                constraint_violation: 0.0,
-                size: NlpSize {
-                    variables: 0,
-                    constraints: 0,
-                    jacobian_nnz: 0,
-                    hessian_nnz: 0,
-                },
-                setup_time: 0.0,
-                solve_time: elapsed,
-                eval_time: 0.0,
-                linalg_time: 0.0,
-                factorizations: 0,
-            });
+            let (metric, stage) = metric_stage(task, &first)?;
+            stages.push(stage);
             if spec.weight == 0.0 {
                 // No weight on ρ: the non-robust trajectory is the answer (with its metric).
                 return Ok(Outcome {
@@ -296,24 +345,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
                     metric: Some(metric),
                 });
             }
-            // Stage 3: the robust solve, from the trajectory and its metric. The exact K̄ and
-            // ρ meet the smoothed rows once the slack takes up the smoothing, sqrt(ε).
-            let mut guess = first;
-            guess.robust = Some(RobustKnots {
-                kbar: metric.iter().map(|m| m.kbar.clone()).collect(),
-                rho: metric.iter().map(|m| m.rho).collect(),
-                slack: vec![-spec.smoothing.sqrt(); metric.len()],
-            });
-            // A warm start's bound push: IPOPT's 1e-2 pushes every variable on a bound
-            // (straight knees, active slacks) far into the interior. The monotone barrier
-            // update: the adaptive one stalls here at the kinks of the smoothed norms.
-            let options = spec.solver.clone().unwrap_or_else(|| sturdy_nlp::Options {
-                bound_push: 1e-6,
-                bound_frac: 1e-6,
-                mu_strategy: sturdy_nlp::MuStrategy::Monotone,
-                ..task.task.solver.clone()
-            });
-            let (status, robust, stage) = solve_stage(task, &guess, "robust", &options, backend);
+            let (status, robust, stage) = solve_robust_from(task, &spec, &first, &metric, backend);
             stages.push(stage);
             (status, robust)
         }

@@ -1,0 +1,107 @@
+//! The weight sweep of Fig 3: the robust pipeline for several `w_ρ`, from one shared
+//! non-robust solve and its metric, the robust solves in parallel.
+
+use crate::error::TaskError;
+use crate::guess::Trajectory;
+use crate::resolve::ResolvedTask;
+use crate::schema::Robustness;
+use crate::solve::{
+    metric_stage, robustness_metric, solve_nominal, solve_robust_from, StageReport,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sturdy_nlp::Backend;
+
+/// One point of a sweep.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// `w_ρ`.
+    pub weight: f64,
+    /// Status of the point's last stage.
+    pub status: String,
+    /// The robust stage (absent for `w_ρ = 0`, which is the non-robust trajectory).
+    pub stage: Option<StageReport>,
+    /// Mean over the knots of the exact `ρ` of the point's trajectory (N).
+    pub mean_rho: f64,
+    /// The exact `ρ` per knot (N).
+    pub rho: Vec<f64>,
+}
+
+/// The sweep: the shared stages 1 and 2, and one point per weight.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Sweep {
+    /// Stages 1 and 2.
+    pub shared: Vec<StageReport>,
+    /// Knot times (s).
+    pub t: Vec<f64>,
+    /// Per weight, in the order given.
+    pub points: Vec<SweepPoint>,
+}
+
+/// Runs the pipeline for each weight in `weights` (the task's robustness options otherwise,
+/// defaults where it has none); `done` is called after each point (progress bars).
+pub fn sweep_weights(
+    task: &ResolvedTask,
+    weights: &[f64],
+    backend: Backend,
+    done: &(dyn Fn(&SweepPoint) + Sync),
+) -> Result<Sweep, TaskError> {
+    let base: Robustness = task.task.robustness.clone().unwrap_or_default();
+    let (status, first, stage1) = solve_nominal(task, backend)?;
+    let mut shared = vec![stage1];
+    if !matches!(
+        status,
+        sturdy_nlp::Status::Optimal | sturdy_nlp::Status::Acceptable
+    ) {
+        return Err(TaskError::Invalid {
+            path: task.path.clone(),
+            place: "sweep".into(),
+            message: format!("the non-robust solve ended {status:?}; nothing to sweep from"),
+        });
+    }
+    let (metric, stage2) = metric_stage(task, &first)?;
+    shared.push(stage2);
+    let mean = |r: &[f64]| r.iter().sum::<f64>() / r.len().max(1) as f64;
+    let points: Vec<Result<SweepPoint, TaskError>> = weights
+        .par_iter()
+        .map(|&w| {
+            let point = if w == 0.0 {
+                let rho: Vec<f64> = metric.iter().map(|m| m.rho).collect();
+                SweepPoint {
+                    weight: w,
+                    status: format!("{status:?}"),
+                    stage: None,
+                    mean_rho: mean(&rho),
+                    rho,
+                }
+            } else {
+                let spec = Robustness {
+                    weight: w,
+                    ..base.clone()
+                };
+                let mut t = task.clone();
+                t.task.robustness = Some(spec.clone());
+                let (s, traj, stage): (_, Trajectory, _) =
+                    solve_robust_from(&t, &spec, &first, &metric, backend);
+                let rho: Vec<f64> = robustness_metric(&t, &traj)?
+                    .iter()
+                    .map(|m| m.rho)
+                    .collect();
+                SweepPoint {
+                    weight: w,
+                    status: format!("{s:?}"),
+                    stage: Some(stage),
+                    mean_rho: mean(&rho),
+                    rho,
+                }
+            };
+            done(&point);
+            Ok(point)
+        })
+        .collect();
+    Ok(Sweep {
+        shared,
+        t: task.times.clone(),
+        points: points.into_iter().collect::<Result<_, _>>()?,
+    })
+}
