@@ -100,3 +100,65 @@ fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
         "robust mean ρ {robust} vs non-robust {non_robust}"
     );
 }
+
+#[test]
+fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
+    use sturdy_task::{reject, Push, PushDuration, Strategy};
+    let task = task("stand_shift");
+    let reference = solve_task(&task).unwrap().trajectory;
+    let k0 = 25;
+    let kappa = [-40.0, 10.0];
+    let push = Push {
+        knot: k0,
+        force: kappa.to_vec(),
+        duration: PushDuration::Knot,
+    };
+    let (status, tr, rejection) = reject(
+        &task,
+        &reference,
+        &push,
+        Strategy::NonRobust,
+        sturdy_nlp::Backend::default(),
+    )
+    .unwrap();
+    assert!(rejection.rejected(), "{status:?}");
+    // Eq 37c, 37g: the state and torques at the instance of disturbance are the planned ones.
+    for (a, b) in [
+        (&tr.q[0], &reference.q[k0]),
+        (&tr.v[0], &reference.v[k0]),
+        (&tr.u[0], &reference.u[k0]),
+    ] {
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+        }
+    }
+    // The push is in the dynamics of the first knot and nowhere else: there the contact
+    // dynamics residual (f64 RNEA, without the push) equals J_comᵀ κ, later it vanishes.
+    let model = &task.model;
+    let mut data = sturdy_dynamics::Data::<f64>::new(model);
+    let residual = |k: usize, data: &mut sturdy_dynamics::Data<f64>| {
+        sturdy_contact::contact_dynamics_residual(
+            model,
+            data,
+            &task.contacts,
+            &tr.q[k],
+            &tr.v[k],
+            &tr.a[k],
+            &tr.u[k],
+            &tr.lambda[k],
+        )
+    };
+    let r0 = residual(0, &mut data);
+    let mut j = vec![0.0; 3 * model.nv];
+    sturdy_dynamics::com_jacobian(model, &mut data, &tr.q[0], &mut j);
+    for c in 0..model.nv {
+        let expected = j[c] * kappa[0] + j[2 * model.nv + c] * kappa[1];
+        assert!(
+            (r0[c] - expected).abs() < 1e-6,
+            "dof {c}: {} vs {expected}",
+            r0[c]
+        );
+    }
+    let r1 = residual(1, &mut data);
+    assert!(r1.iter().all(|x| x.abs() < 1e-6), "{r1:?}");
+}

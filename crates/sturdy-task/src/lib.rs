@@ -20,6 +20,7 @@
 // Index loops over knots and contacts read like the formulas.
 #![allow(clippy::needless_range_loop)]
 
+mod disturb;
 mod error;
 mod guess;
 mod resolve;
@@ -30,9 +31,13 @@ mod sweep;
 mod transcribe;
 mod verify;
 
+pub use disturb::{
+    largest_push, reject, replan_task, BisectionStep, LargestPush, Push, PushDuration, Rejection,
+    Strategy,
+};
 pub use error::{closest, TaskError};
 pub use guess::{initial_guess, RobustKnots, Trajectory};
-pub use resolve::{load_task, parse_task, resolve, ResolvedCondition, ResolvedTask};
+pub use resolve::{load_task, parse_task, resolve, Replan, ResolvedCondition, ResolvedTask};
 pub use results::{
     read_trajectory, write_files, Columns, Named, ResolvedBounds, ResultFile, RobotInfo,
     RobustnessColumns,

@@ -57,6 +57,19 @@ pub struct ResolvedTask {
     pub final_: Vec<ResolvedCondition>,
     /// Tracking terms as (coordinate index, target, weight).
     pub track: Vec<(usize, f64, f64)>,
+    /// A re-plan after a push (Eq 37): the push per knot and the first knot's fixed torques.
+    pub replan: Option<Replan>,
+}
+
+/// What makes a task a re-plan from an instance of disturbance (Eq 37).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replan {
+    /// The CoM push `κ` per knot (N; `nκ` components, zeros where there is none).
+    pub push: Vec<Vec<f64>>,
+    /// The torques at the first knot, which the re-plan cannot change (Eq 37g).
+    pub first_torques: Vec<f64>,
+    /// The velocities at the first knot (Eq 37c).
+    pub first_velocities: Vec<f64>,
 }
 
 impl ResolvedTask {
@@ -417,5 +430,6 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         initial,
         final_,
         track,
+        replan: None,
     })
 }

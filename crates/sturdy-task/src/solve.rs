@@ -138,7 +138,7 @@ pub fn build(task: &ResolvedTask) -> Result<(TrajectoryNlp, Blocks, f64), TaskEr
 }
 
 /// One solver stage: transcribe from `guess`, solve with `options`, extract.
-fn solve_stage(
+pub(crate) fn solve_stage(
     task: &ResolvedTask,
     guess: &Trajectory,
     name: &str,
@@ -289,16 +289,36 @@ pub fn solve_robust_from(
         rho: metric.iter().map(|m| m.rho).collect(),
         slack: vec![-spec.smoothing.sqrt(); metric.len()],
     });
-    // A warm start's bound push: IPOPT's 1e-2 pushes every variable on a bound (straight
-    // knees, active slacks) far into the interior. The monotone barrier update: the adaptive
-    // one stalls here at the kinks of the smoothed norms.
-    let options = spec.solver.clone().unwrap_or_else(|| sturdy_nlp::Options {
+    solve_stage(
+        task,
+        &guess,
+        "robust",
+        &warm_options(task, Some(spec)),
+        backend,
+    )
+}
+
+/// Solver options of a warm-started stage (the robust stage, a re-plan): the robustness
+/// options' own, or the task's with a warm start's bound push (IPOPT's 1e-2 pushes every
+/// variable on a bound, straight knees and active slacks, far into the interior) and, with a
+/// robustness term, the monotone barrier update (the adaptive one stalls at the kinks of the
+/// smoothed norms).
+pub(crate) fn warm_options(
+    task: &ResolvedTask,
+    spec: Option<&crate::schema::Robustness>,
+) -> sturdy_nlp::Options {
+    if let Some(o) = spec.and_then(|s| s.solver.clone()) {
+        return o;
+    }
+    let mut o = sturdy_nlp::Options {
         bound_push: 1e-6,
         bound_frac: 1e-6,
-        mu_strategy: sturdy_nlp::MuStrategy::Monotone,
         ..task.task.solver.clone()
-    });
-    solve_stage(task, &guess, "robust", &options, backend)
+    };
+    if spec.is_some() {
+        o.mu_strategy = sturdy_nlp::MuStrategy::Monotone;
+    }
+    o
 }
 
 /// Solves the task with the given backend: Eq 9, or with a robustness term the pipeline it

@@ -98,10 +98,29 @@ pub fn transcribe(
 
     // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 (or a = ABA(q, v, u, λ)) at every knot.
     let dynamics = dynamics_term(&mut tr, task, blocks.knot, "dynamics");
-    tr.add_constraints(dynamics, &all, |_| vec![], |_| zeros(nv));
+    let push = |k: usize| {
+        task.replan
+            .as_ref()
+            .map(|r| r.push[k].clone())
+            .unwrap_or_default()
+    };
+    tr.add_constraints(dynamics, &all, push, |_| zeros(nv));
     if let Some(m) = mid {
         let dynamics = dynamics_term(&mut tr, task, m, "dynamics_mid");
-        tr.add_constraints(dynamics, &intervals, |_| vec![], |_| zeros(nv));
+        // A push held over an interval acts at its midpoint too.
+        let mid_push = |k: usize| {
+            task.replan
+                .as_ref()
+                .map(|r| {
+                    r.push[k]
+                        .iter()
+                        .zip(&r.push[k + 1])
+                        .map(|(a, b)| 0.5 * (a + b))
+                        .collect()
+                })
+                .unwrap_or_default()
+        };
+        tr.add_constraints(dynamics, &intervals, mid_push, |_| zeros(nv));
     }
 
     // Collocation defects: trapezoidal (Eq 5), second-order trapezoidal, or Hermite-Simpson.
@@ -153,6 +172,13 @@ pub fn transcribe(
             let zero = vec![0.0; tr.layout().size(b)];
             tr.fix(b, n - 1, &zero);
         }
+    }
+    // A re-plan cannot change the first knot's torques (Eq 37g).
+    if let Some(r) = &task.replan {
+        if let Some(ub) = u {
+            tr.fix(ub, 0, &r.first_torques);
+        }
+        tr.fix(v, 0, &r.first_velocities);
     }
     // Initial and final conditions (9e, 9f).
     for (knot, conds, rest) in [
@@ -553,7 +579,14 @@ fn dynamics_term(
     let contacts = &task.contacts;
     let form = task.task.dynamics;
     let (has_u, has_l) = (p.u.is_some(), p.lambda.is_some());
-    tr.add_term(Term::trace(name, tr.layout(), &inputs, 0, |b, _| {
+    // A re-plan after a push: the push κ on the CoM is a parameter per knot (Eq 37h with
+    // `M a + h = Sᵀu + Σ J_cᵀλ_c + J_comᵀ κ`).
+    let nk = if task.replan.is_some() {
+        sturdy_robust::kappa_dim(model)
+    } else {
+        0
+    };
+    tr.add_term(Term::trace(name, tr.layout(), &inputs, nk, |b, kappa| {
         let mut data = Data::<Var>::new(model);
         let empty: [Var; 0] = [];
         let ub = if has_u { b[3] } else { &empty };
@@ -562,11 +595,25 @@ fn dynamics_term(
             (false, true) => b[3],
             _ => &empty,
         };
+        let push = (nk > 0).then(|| com_push(model, &mut data, b[0], kappa));
         match form {
             DynamicsForm::Inverse => {
-                contact_dynamics_residual(model, &mut data, contacts, b[0], b[1], b[2], ub, lb)
+                let mut r =
+                    contact_dynamics_residual(model, &mut data, contacts, b[0], b[1], b[2], ub, lb);
+                if let Some(f) = &push {
+                    r.iter_mut().zip(f).for_each(|(x, &y)| *x -= y);
+                }
+                r
             }
             DynamicsForm::Forward => {
+                // ABA has no input for a CoM force: a re-plan with a push states the
+                // inverse form's residual instead (the same solution set).
+                let mut r =
+                    contact_dynamics_residual(model, &mut data, contacts, b[0], b[1], b[2], ub, lb);
+                if let Some(f) = &push {
+                    r.iter_mut().zip(f).for_each(|(x, &y)| *x -= y);
+                    return r;
+                }
                 let a = contact_forward_dynamics(model, &mut data, contacts, b[0], b[1], ub, lb);
                 b[2].iter().zip(&a).map(|(&x, &y)| x - y).collect()
             }
@@ -816,4 +863,28 @@ fn robustness_terms(
         },
     ));
     tr.add_cost(cost, &active, |_| vec![], |k| weight[k]);
+}
+
+/// `J_comᵀ κ`: the generalised force of a push `κ` (x, z planar; x, y, z in 3D) on the CoM.
+fn com_push(
+    model: &sturdy_model::Model,
+    data: &mut Data<Var>,
+    q: &[Var],
+    kappa: &[Var],
+) -> Vec<Var> {
+    let nv = model.nv;
+    let mut j = vec![Var::from_f64(0.0); 3 * nv];
+    sturdy_dynamics::com_jacobian(model, data, q, &mut j);
+    let rows: &[usize] = if kappa.len() == 2 {
+        &[0, 2]
+    } else {
+        &[0, 1, 2]
+    };
+    (0..nv)
+        .map(|c| {
+            rows.iter()
+                .zip(kappa)
+                .fold(Var::from_f64(0.0), |s, (&r, &k)| s + j[r * nv + c] * k)
+        })
+        .collect()
 }

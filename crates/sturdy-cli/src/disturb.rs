@@ -1,0 +1,161 @@
+//! `sturdy disturb`: a push at an instance of disturbance and the re-plan (Eq 37), or the
+//! largest push the re-plan handles (Table I).
+
+use crate::solve::default_out;
+use std::path::PathBuf;
+use sturdy_nlp::Backend;
+use sturdy_task::{
+    largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, write_files,
+    Push, PushDuration, Strategy,
+};
+
+pub struct Args {
+    pub task: PathBuf,
+    pub knot: usize,
+    pub direction: String,
+    pub magnitude: Option<f64>,
+    pub find_max: bool,
+    pub duration: String,
+    pub strategy: String,
+    pub reference: Option<PathBuf>,
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> Result<bool, String> {
+    let task = load_task(&args.task).map_err(|e| e.to_string())?;
+    let duration = match args.duration.as_str() {
+        "held" => PushDuration::Held,
+        "knot" => PushDuration::Knot,
+        other => return Err(format!("--duration {other}: expected \"held\" or \"knot\"")),
+    };
+    let strategy = match args.strategy.as_str() {
+        "robust" => Strategy::Robust,
+        "non-robust" => Strategy::NonRobust,
+        other => {
+            return Err(format!(
+                "--strategy {other}: expected \"robust\" or \"non-robust\""
+            ))
+        }
+    };
+    let n = task.times.len();
+    if args.knot + 1 >= n {
+        return Err(format!(
+            "--knot {}: the task has knots 0 to {}; the push must come before the last",
+            args.knot,
+            n - 1
+        ));
+    }
+    let reference = match &args.reference {
+        Some(path) => read_trajectory(path, &task).map_err(|e| e.to_string())?,
+        None => {
+            let out = solve_task(&task).map_err(|e| e.to_string())?;
+            if !out.converged() {
+                return Err(format!("the reference solve ended {:?}", out.status));
+            }
+            out.trajectory
+        }
+    };
+    let metric = robustness_metric(&task, &reference).map_err(|e| e.to_string())?;
+    let at = &metric[args.knot];
+    println!(
+        "reference at knot {} (t = {:.3} s): SUF magnitude {:.2} N, direction {:?}, limit {}",
+        args.knot,
+        task.times[args.knot],
+        at.rho,
+        at.direction,
+        at.binding.as_deref().unwrap_or("-")
+    );
+    let direction: Vec<f64> = if args.direction == "suf" {
+        at.direction
+            .clone()
+            .ok_or("the SUF magnitude is 0 at this knot: give --direction explicitly")?
+    } else {
+        let d: Result<Vec<f64>, _> = args
+            .direction
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect();
+        let d = d.map_err(|e| format!("--direction {}: {e}", args.direction))?;
+        let norm = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return Err("--direction: a zero vector".into());
+        }
+        d.iter().map(|x| x / norm).collect()
+    };
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&task).join("disturb"));
+    if args.find_max {
+        let start = args.magnitude.unwrap_or(at.rho.max(50.0));
+        let found = largest_push(
+            &task,
+            &reference,
+            args.knot,
+            &direction,
+            duration,
+            strategy,
+            start,
+            0.02,
+            Backend::default(),
+        )
+        .map_err(|e| e.to_string())?;
+        println!("bisection ({:?} push, {:?} re-plan):", duration, strategy);
+        for s in &found.steps {
+            println!(
+                "  {:>10.1} N: {} after {} iterations",
+                s.magnitude, s.status, s.iterations
+            );
+        }
+        println!(
+            "largest push handled: {:.1} N (fails at {:.1} N{})",
+            found.rejected,
+            found.failed,
+            if found.failure_is_infeasibility {
+                ", LocallyInfeasible"
+            } else {
+                "; the failure there is not a proof of infeasibility"
+            }
+        );
+        let json = serde_json::json!({
+            "task": task.task.name, "knot": args.knot, "time": task.times[args.knot],
+            "direction": direction, "duration": duration, "strategy": strategy,
+            "reference_suf": at.rho, "result": found,
+        });
+        let written = write_files(
+            &dir,
+            &[(
+                "largest_push.json".into(),
+                serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?,
+            )],
+        )
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+        println!("written: {}", written[0].display());
+        return Ok(true);
+    }
+    let magnitude = args.magnitude.unwrap_or(at.rho);
+    let push = Push {
+        knot: args.knot,
+        force: direction.iter().map(|d| d * magnitude).collect(),
+        duration,
+    };
+    let (status, _, rejection) = reject(&task, &reference, &push, strategy, Backend::default())
+        .map_err(|e| e.to_string())?;
+    println!(
+        "push of {:.1} N: re-plan {:?} after {} iterations; mean SUF after the push {:.2} N",
+        magnitude,
+        status,
+        rejection.stage.iterations,
+        rejection.rho.iter().sum::<f64>() / rejection.rho.len() as f64
+    );
+    let written = write_files(
+        &dir,
+        &[(
+            "rejection.json".into(),
+            serde_json::to_vec_pretty(&rejection).map_err(|e| e.to_string())?,
+        )],
+    )
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    println!("written: {}", written[0].display());
+    Ok(rejection.rejected())
+}

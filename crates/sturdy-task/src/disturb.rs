@@ -1,0 +1,306 @@
+//! Disturbance rejection (Section III-B, Eq 37): at an instance of disturbance (IoD), a push
+//! on the CoM, and the rest of the trajectory re-planned from the IoD with its state and
+//! torques fixed, with a robust or a non-robust rejection strategy; and the largest push in
+//! a direction that the re-plan still handles, by bisection (Table I).
+
+use crate::error::TaskError;
+use crate::guess::{RobustKnots, Trajectory};
+use crate::resolve::{Replan, ResolvedCondition, ResolvedTask};
+use crate::schema::{Condition, Robustness};
+use crate::solve::{robustness_metric, solve_stage, warm_options, StageReport};
+use serde::{Deserialize, Serialize};
+use sturdy_nlp::{Backend, Status};
+
+/// How long the push lasts (the thesis does not say).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PushDuration {
+    /// From the IoD to the end of the trajectory.
+    Held,
+    /// At the IoD knot only.
+    Knot,
+}
+
+/// The rejection strategy: the re-plan's objective with or without the robustness term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Strategy {
+    /// Eq 37 as stated: with the robustness term.
+    Robust,
+    /// Without it (Eq 9 from the IoD).
+    NonRobust,
+}
+
+/// A push on the CoM.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Push {
+    /// The instance of disturbance (knot index of the reference trajectory).
+    pub knot: usize,
+    /// The force (N; x, z planar; x, y, z in 3D).
+    pub force: Vec<f64>,
+    /// How long it lasts.
+    pub duration: PushDuration,
+}
+
+/// The task of re-planning `reference` from the push's knot on: knots `knot..N`, the state at
+/// the first fixed to the reference's (Eq 37c) and its torques too (37g), the final
+/// conditions as the task's (relative ones taken from the reference's first knot), the push
+/// in the dynamics, and the robustness term kept or dropped by `strategy`.
+pub fn replan_task(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    push: &Push,
+    strategy: Strategy,
+) -> Result<ResolvedTask, TaskError> {
+    let n = task.times.len();
+    let k0 = push.knot;
+    if k0 + 1 >= n {
+        return Err(TaskError::Invalid {
+            path: task.path.clone(),
+            place: "disturbance".into(),
+            message: format!(
+                "the instance of disturbance (knot {k0}) must come before the last knot ({})",
+                n - 1
+            ),
+        });
+    }
+    let nk = sturdy_robust::kappa_dim(&task.model);
+    if push.force.len() != nk {
+        return Err(TaskError::Invalid {
+            path: task.path.clone(),
+            place: "disturbance".into(),
+            message: format!(
+                "the push has {} components, the model's CoM force {nk}",
+                push.force.len()
+            ),
+        });
+    }
+    let mut sub = task.clone();
+    sub.times = task.times[k0..].to_vec();
+    sub.task.duration = task.times[n - 1] - task.times[k0];
+    sub.task.knots = n - k0;
+    sub.task.time_steps = None;
+    sub.schedule.stance = task
+        .schedule
+        .stance
+        .iter()
+        .map(|s| s[k0..].to_vec())
+        .collect();
+    // Eq 37c: the state at the IoD as planned.
+    sub.task.initial.at_rest = false;
+    sub.initial = (0..task.model.nq)
+        .map(|i| ResolvedCondition {
+            index: i,
+            condition: Condition::Value(reference.q[k0][i]),
+        })
+        .collect();
+    // v at the IoD: fixed through the bounds of the first knot (see transcribe's re-plan).
+    sub.final_ = task
+        .final_
+        .iter()
+        .map(|c| ResolvedCondition {
+            index: c.index,
+            condition: match c.condition {
+                Condition::Relative(d) => Condition::Value(reference.q[0][c.index] + d),
+                other => other,
+            },
+        })
+        .collect();
+    let zeros = vec![0.0; nk];
+    sub.replan = Some(Replan {
+        push: (0..n - k0)
+            .map(|k| match (push.duration, k) {
+                (PushDuration::Held, _) | (PushDuration::Knot, 0) => push.force.clone(),
+                _ => zeros.clone(),
+            })
+            .collect(),
+        first_torques: reference.u[k0].clone(),
+        first_velocities: reference.v[k0].clone(),
+    });
+    match strategy {
+        Strategy::NonRobust => sub.task.robustness = None,
+        Strategy::Robust => {
+            if sub.task.robustness.is_none() {
+                sub.task.robustness = Some(Robustness::default());
+            }
+        }
+    }
+    Ok(sub)
+}
+
+/// The reference trajectory from knot `k0` on (with its robustness variables, or the exact
+/// metric's where it has none and the re-plan is robust).
+fn guess_from(
+    sub: &ResolvedTask,
+    reference: &Trajectory,
+    k0: usize,
+) -> Result<Trajectory, TaskError> {
+    let slice = |x: &[Vec<f64>]| x[k0..].to_vec();
+    let mut g = Trajectory {
+        t: reference.t[k0..].to_vec(),
+        q: slice(&reference.q),
+        v: slice(&reference.v),
+        a: slice(&reference.a),
+        u: slice(&reference.u),
+        lambda: slice(&reference.lambda),
+        midpoints: None,
+        robust: None,
+    };
+    if let Some(spec) = &sub.task.robustness {
+        g.robust = Some(match &reference.robust {
+            Some(r) => RobustKnots {
+                kbar: slice(&r.kbar),
+                rho: r.rho[k0..].to_vec(),
+                slack: r.slack[k0..].to_vec(),
+            },
+            None => {
+                let m = robustness_metric(sub, &g)?;
+                RobustKnots {
+                    kbar: m.iter().map(|x| x.kbar.clone()).collect(),
+                    rho: m.iter().map(|x| x.rho).collect(),
+                    slack: vec![-spec.smoothing.sqrt(); m.len()],
+                }
+            }
+        });
+    }
+    Ok(g)
+}
+
+/// A re-plan's outcome.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Rejection {
+    /// The push.
+    pub push: Push,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The solve.
+    pub stage: StageReport,
+    /// The exact ρ per knot of the re-planned trajectory (from the IoD on).
+    pub rho: Vec<f64>,
+    /// The re-planned trajectory's knot times.
+    pub t: Vec<f64>,
+}
+
+impl Rejection {
+    /// Whether the re-plan found a trajectory.
+    pub fn rejected(&self) -> bool {
+        self.stage.status == "Optimal" || self.stage.status == "Acceptable"
+    }
+}
+
+/// Re-plans `reference` after `push` (Eq 37), warm-started from the reference.
+pub fn reject(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    push: &Push,
+    strategy: Strategy,
+    backend: Backend,
+) -> Result<(Status, Trajectory, Rejection), TaskError> {
+    let sub = replan_task(task, reference, push, strategy)?;
+    let guess = guess_from(&sub, reference, push.knot)?;
+    let options = warm_options(&sub, sub.task.robustness.as_ref());
+    let (status, traj, stage) = solve_stage(&sub, &guess, "replan", &options, backend);
+    let rho = robustness_metric(&sub, &traj)?
+        .iter()
+        .map(|m| m.rho)
+        .collect();
+    Ok((
+        status,
+        traj,
+        Rejection {
+            push: push.clone(),
+            strategy,
+            stage,
+            rho,
+            t: sub.times.clone(),
+        },
+    ))
+}
+
+/// One step of a bisection.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BisectionStep {
+    /// Push magnitude (N).
+    pub magnitude: f64,
+    /// Solver status of the re-plan.
+    pub status: String,
+    /// Its iterations.
+    pub iterations: usize,
+}
+
+/// The largest push.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LargestPush {
+    /// The largest magnitude that was rejected (N).
+    pub rejected: f64,
+    /// The smallest that was not (N).
+    pub failed: f64,
+    /// Whether every failure bracketing the result was a proof of infeasibility
+    /// (`LocallyInfeasible`) rather than an iteration cap or a solver failure.
+    pub failure_is_infeasibility: bool,
+    /// Every step, in order.
+    pub steps: Vec<BisectionStep>,
+}
+
+/// The largest push along `direction` (unit) at `knot` that the re-plan still handles, by
+/// bisection between 0 and a magnitude that fails (found by doubling from `start`), to a
+/// relative width of `tolerance`.
+#[allow(clippy::too_many_arguments)]
+pub fn largest_push(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    knot: usize,
+    direction: &[f64],
+    duration: PushDuration,
+    strategy: Strategy,
+    start: f64,
+    tolerance: f64,
+    backend: Backend,
+) -> Result<LargestPush, TaskError> {
+    let mut steps = Vec::new();
+    let mut attempt = |magnitude: f64| -> Result<(bool, String), TaskError> {
+        let push = Push {
+            knot,
+            force: direction.iter().map(|d| d * magnitude).collect(),
+            duration,
+        };
+        let (_, _, r) = reject(task, reference, &push, strategy, backend)?;
+        log::info!(
+            "push {magnitude:.1} N: {} after {} iterations",
+            r.stage.status,
+            r.stage.iterations
+        );
+        steps.push(BisectionStep {
+            magnitude,
+            status: r.stage.status.clone(),
+            iterations: r.stage.iterations,
+        });
+        Ok((r.rejected(), r.stage.status))
+    };
+    let (mut lo, mut hi) = (0.0, start);
+    let mut hi_status = String::new();
+    for _ in 0..12 {
+        let (ok, status) = attempt(hi)?;
+        if !ok {
+            hi_status = status;
+            break;
+        }
+        lo = hi;
+        hi *= 2.0;
+    }
+    let mut infeasible = hi_status == "LocallyInfeasible";
+    while hi - lo > tolerance * hi {
+        let mid = 0.5 * (lo + hi);
+        let (ok, status) = attempt(mid)?;
+        if ok {
+            lo = mid;
+        } else {
+            hi = mid;
+            infeasible = status == "LocallyInfeasible";
+        }
+    }
+    Ok(LargestPush {
+        rejected: lo,
+        failed: hi,
+        failure_is_infeasibility: infeasible,
+        steps,
+    })
+}
