@@ -148,7 +148,7 @@ pub fn largest_absorbable_push(
     ];
     let mut cost = vec![0.0; n];
     cost[t] = -1.0;
-    let x = solve_conic(&cost, &a, &cones)?;
+    let x = solve_conic(&cost, &a, &cones, false)?;
     Ok(x[t].max(0.0))
 }
 

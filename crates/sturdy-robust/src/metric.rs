@@ -139,11 +139,13 @@ impl Triplets {
     }
 }
 
-/// Solves `min qᵀx` subject to `A x + s = b`, `s ∈ cones` with Clarabel.
+/// Solves `min qᵀx` subject to `A x + s = b`, `s ∈ cones` with Clarabel; `lenient` accepts
+/// a solve that stalled for lack of progress.
 pub(crate) fn solve_conic(
     q: &[f64],
     a: &Triplets,
     cones: &[SupportedConeT<f64>],
+    lenient: bool,
 ) -> Result<Vec<f64>, RobustError> {
     let n = q.len();
     let p = CscMatrix::zeros((n, n));
@@ -156,6 +158,9 @@ pub(crate) fn solve_conic(
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.clone()),
+        // Stalled at (nearly) the optimum: acceptable for the metric, which is reported, not
+        // for the check, which must prove what it says.
+        SolverStatus::InsufficientProgress if lenient => Ok(solver.solution.x.clone()),
         s => Err(RobustError::Conic(format!("{s:?}"))),
     }
 }
@@ -254,7 +259,7 @@ fn exact_metric(
     }
     let mut cost = vec![0.0; n];
     cost[rho] = -1.0;
-    let x = solve_conic(&cost, &a, &cones)?;
+    let x = solve_conic(&cost, &a, &cones, true)?;
     let rho_value = x[rho].max(0.0);
     let mut kbar = vec![0.0; nc * dim * nk];
     for (pos, &c) in stance.iter().enumerate() {
