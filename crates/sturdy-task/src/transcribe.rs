@@ -147,7 +147,13 @@ pub fn transcribe(
 
     // Contacts: Eq 7a (height 0 in stance), 7c (height >= 0 in swing), the stance point held in
     // place (the position-level form of 7b), and the friction cone (8).
-    let selection = contact_terms(&mut tr, task, q, lambda);
+    // Knots with the robustness rows: there Eq 22 (with the slack bounded by the smoothing)
+    // implies the friction cone, which is then not stated twice.
+    let robust_knots: Vec<usize> = match (robust, spec) {
+        (Some(_), Some(_)) => robust_active_knots(task, guess),
+        _ => Vec::new(),
+    };
+    let selection = contact_terms(&mut tr, task, q, lambda, &robust_knots);
     if let Some(m) = mid {
         midpoint_contact_terms(&mut tr, task, q, m, &selection);
     }
@@ -289,6 +295,7 @@ fn contact_terms(
     task: &ResolvedTask,
     q: Block,
     lambda: Option<Block>,
+    robust_knots: &[usize],
 ) -> ContactSelection {
     let model = &task.model;
     let dim = task.force_dim();
@@ -364,7 +371,9 @@ fn contact_terms(
         );
         if let Some(lb) = lambda {
             let cone = cone_term(tr, task, c, lb, "friction_cone");
-            let on: Vec<usize> = (0..n).filter(|&k| stance(c, k)).collect();
+            let on: Vec<usize> = (0..n)
+                .filter(|&k| stance(c, k) && !robust_knots.contains(&k))
+                .collect();
             let rows = if planar { 2 } else { 4 };
             tr.add_constraints(
                 cone,
@@ -730,9 +739,7 @@ fn robustness_terms(
     };
     let stance =
         |k: usize| -> Vec<bool> { (0..nc).map(|c| task.schedule.in_stance(c, k)).collect() };
-    let active: Vec<usize> = (0..n)
-        .filter(|&k| sturdy_robust::resists_every_direction(&problem, &guess.q[k], &stance(k)))
-        .collect();
+    let active = robust_active_knots(task, guess);
     let unactuated = problem.unactuated();
     let limited = problem.limited_actuators();
     let (act_index, act_dof): (Vec<usize>, Vec<usize>) = limited.iter().copied().unzip();
@@ -831,7 +838,7 @@ fn robustness_terms(
             tr.fix(rb.slack, k, &[0.0]);
         } else {
             tr.set_bounds(rb.rho, k, &[0.0], &[f64::INFINITY]);
-            tr.set_bounds(rb.slack, k, &[f64::NEG_INFINITY], &[0.0]);
+            tr.set_bounds(rb.slack, k, &[-eps.sqrt()], &[0.0]);
         }
         let (kbar, rho, slack) = match &guess.robust {
             Some(r) if !fixed => (r.kbar[k].clone(), r.rho[k], r.slack[k]),
@@ -885,6 +892,24 @@ fn com_push(
             rows.iter()
                 .zip(kappa)
                 .fold(Var::from_f64(0.0), |s, (&r, &k)| s + j[r * nv + c] * k)
+        })
+        .collect()
+}
+
+/// The knots that get the robustness rows: those where the stance points can balance a push of
+/// every direction ([`sturdy_robust::resists_every_direction`], judged at the guess).
+fn robust_active_knots(task: &ResolvedTask, guess: &crate::guess::Trajectory) -> Vec<usize> {
+    let nc = task.contacts.len();
+    let problem = sturdy_robust::SufProblem {
+        model: &task.model,
+        contacts: &task.contacts,
+        friction: task.task.friction,
+        torque_limit: &task.u_limit,
+    };
+    (0..task.times.len())
+        .filter(|&k| {
+            let stance: Vec<bool> = (0..nc).map(|c| task.schedule.in_stance(c, k)).collect();
+            sturdy_robust::resists_every_direction(&problem, &guess.q[k], &stance)
         })
         .collect()
 }

@@ -53,6 +53,41 @@ fn second_order_scheme_derivatives_match_finite_differences() {
     );
 }
 
+/// The robustness term (Eq 22, 24, 25 and its cost), on an 11-knot robust standing task.
+#[test]
+fn robustness_term_derivatives_match_finite_differences() {
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tasks/stand_shift_robust.ron"
+    ));
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut task = sturdy_task::parse_task(&text, path).unwrap();
+    task.knots = 11;
+    let resolved = sturdy_task::resolve(task, path).unwrap();
+    assert!(resolved.task.robustness.is_some());
+    check(resolved);
+}
+
+/// A re-plan's dynamics with the push `J_comᵀ κ` (Eq 37).
+#[test]
+fn pushed_dynamics_derivatives_match_finite_differences() {
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tasks/stand_shift.ron"
+    ));
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut task = sturdy_task::parse_task(&text, path).unwrap();
+    task.knots = 11;
+    let mut resolved = sturdy_task::resolve(task, path).unwrap();
+    let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
+    resolved.replan = Some(sturdy_task::Replan {
+        push: (0..11).map(|k| vec![-30.0 + k as f64, 5.0]).collect(),
+        first_torques: vec![0.0; nu],
+        first_velocities: vec![0.0; nv],
+    });
+    check(resolved);
+}
+
 fn check(task: sturdy_task::ResolvedTask) {
     let (mut nlp, _, _) = sturdy_task::build(&task).unwrap();
     let (n, m) = (nlp.num_variables(), nlp.num_constraints());
