@@ -359,9 +359,10 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
         Restored::Infeasible
     } else if theta_new <= (1.0 - C.gamma_theta) * theta_r || theta_new <= options.tol {
         Restored::Point(w_new, sol.iterations)
-    } else if converged {
-        Restored::Infeasible
     } else {
+        // Converged without reducing a violation that was already within 1e-4: the point is
+        // feasible enough, the line search failed for another reason (stagnation near an
+        // optimum); not a proof of infeasibility.
         Restored::Failed
     }
 }
