@@ -147,13 +147,7 @@ pub fn transcribe(
 
     // Contacts: Eq 7a (height 0 in stance), 7c (height >= 0 in swing), the stance point held in
     // place (the position-level form of 7b), and the friction cone (8).
-    // Knots with the robustness rows: there Eq 22 (with the slack bounded by the smoothing)
-    // implies the friction cone, which is then not stated twice.
-    let robust_knots: Vec<usize> = match (robust, spec) {
-        (Some(_), Some(_)) => robust_active_knots(task, guess),
-        _ => Vec::new(),
-    };
-    let selection = contact_terms(&mut tr, task, q, lambda, &robust_knots);
+    let selection = contact_terms(&mut tr, task, q, lambda);
     if let Some(m) = mid {
         midpoint_contact_terms(&mut tr, task, q, m, &selection);
     }
@@ -295,7 +289,6 @@ fn contact_terms(
     task: &ResolvedTask,
     q: Block,
     lambda: Option<Block>,
-    robust_knots: &[usize],
 ) -> ContactSelection {
     let model = &task.model;
     let dim = task.force_dim();
@@ -371,9 +364,7 @@ fn contact_terms(
         );
         if let Some(lb) = lambda {
             let cone = cone_term(tr, task, c, lb, "friction_cone");
-            let on: Vec<usize> = (0..n)
-                .filter(|&k| stance(c, k) && !robust_knots.contains(&k))
-                .collect();
+            let on: Vec<usize> = (0..n).filter(|&k| stance(c, k)).collect();
             let rows = if planar { 2 } else { 4 };
             tr.add_constraints(
                 cone,
@@ -838,7 +829,11 @@ fn robustness_terms(
             tr.fix(rb.slack, k, &[0.0]);
         } else {
             tr.set_bounds(rb.rho, k, &[0.0], &[f64::INFINITY]);
-            tr.set_bounds(rb.slack, k, &[-eps.sqrt()], &[0.0]);
+            // The slack only relaxes (unbounded below, as the thesis's). Bounding it by
+            // −sqrt(ε), which would make Eq 22 imply the cone rows and allow dropping them,
+            // was measured worse: IPOPT then needs 1040 iterations on the robust standing
+            // stage (49 with this form), the w_ρ = 0.5 point of the sweep fails.
+            tr.set_bounds(rb.slack, k, &[f64::NEG_INFINITY], &[0.0]);
         }
         let (kbar, rho, slack) = match &guess.robust {
             Some(r) if !fixed => (r.kbar[k].clone(), r.rho[k], r.slack[k]),
