@@ -162,3 +162,59 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
     let r1 = residual(1, &mut data);
     assert!(r1.iter().all(|x| x.abs() < 1e-6), "{r1:?}");
 }
+
+/// The robust walking pipeline through the optional ripopt backend (sturdy's own solver does
+/// not converge on its robust stage yet: docs/results.md), with the same LP check of ρ at
+/// every knot: `cargo test --release -p sturdy-cli --features ripopt --test robust -- --ignored`.
+#[cfg(feature = "ripopt")]
+#[test]
+#[ignore = "slow (about a minute); needs the ripopt feature"]
+fn robust_walking_through_ripopt_has_a_checked_rho() {
+    let task = task("walk_2m_5steps_robust");
+    let out = sturdy_task::solve_task_with(&task, sturdy_nlp::Backend::Ripopt).unwrap();
+    for s in &out.stages {
+        println!(
+            "[{}]: {} after {} iterations",
+            s.name, s.status, s.iterations
+        );
+    }
+    assert!(out.converged(), "{:?}", out.status);
+    let robust = out.trajectory.robust.as_ref().unwrap();
+    let problem = suf_problem(&task);
+    let tr = &out.trajectory;
+    for k in 0..tr.t.len() {
+        let stance: Vec<bool> = (0..task.contacts.len())
+            .map(|c| task.schedule.in_stance(c, k))
+            .collect();
+        let knot = sturdy_robust::KnotState {
+            q: &tr.q[k],
+            u: &tr.u[k],
+            lambda: &tr.lambda[k],
+            stance: &stance,
+        };
+        let check = sturdy_robust::check_radius(&problem, &knot, robust.rho[k], 360).unwrap();
+        assert!(check.absorbed, "knot {k}: {check:?}");
+        // The NLP's rows are relaxed by the slack where it is negative: its ρ may exceed the
+        // radius by that much (here by 0.003 N at one knot with s = −0.05 N); the exact ρ
+        // may not.
+        let tol = 1e-6 * check.radius.max(1.0);
+        assert!(
+            robust.rho[k] <= check.radius + robust.slack[k].abs() + tol,
+            "knot {k}: ρ {} slack {} {check:?}",
+            robust.rho[k],
+            robust.slack[k]
+        );
+        let exact = out.metric.as_ref().unwrap()[k].rho;
+        assert!(
+            exact <= check.radius + tol,
+            "knot {k}: exact ρ {exact} {check:?}"
+        );
+    }
+    let exact: Vec<f64> = out.metric.unwrap().iter().map(|m| m.rho).collect();
+    println!(
+        "mean ρ {:.2} N (NLP), {:.2} N (exact); non-robust {:.2} N",
+        mean(&robust.rho),
+        mean(&exact),
+        -out.stages[1].objective
+    );
+}
