@@ -218,3 +218,45 @@ fn robust_walking_through_ripopt_has_a_checked_rho() {
         -out.stages[1].objective
     );
 }
+
+#[test]
+fn the_3d_biped_solves_with_the_robustness_term() {
+    let task = task("biped3d_weight_shift_robust");
+    let out = solve_task(&task).unwrap();
+    for s in &out.stages {
+        println!(
+            "[{}]: {} after {} iterations",
+            s.name, s.status, s.iterations
+        );
+    }
+    assert_eq!(out.stages.len(), 3);
+    assert!(out.converged(), "{:?}", out.status);
+    let v = verify(&task, &out.trajectory);
+    assert!(
+        v.dynamics < 1e-6 && v.defect < 1e-6 && v.friction < 1e-6,
+        "{v:?}"
+    );
+    // κ has three components; the exact metric is checked by LPs over a Fibonacci sphere of
+    // directions at every fifth knot.
+    let metric = out.metric.as_ref().unwrap();
+    let problem = suf_problem(&task);
+    let tr = &out.trajectory;
+    for k in (0..tr.t.len()).step_by(5) {
+        let stance: Vec<bool> = (0..task.contacts.len())
+            .map(|c| task.schedule.in_stance(c, k))
+            .collect();
+        let knot = sturdy_robust::KnotState {
+            q: &tr.q[k],
+            u: &tr.u[k],
+            lambda: &tr.lambda[k],
+            stance: &stance,
+        };
+        assert_eq!(metric[k].kbar.len(), task.contacts.len() * 3 * 3);
+        let check = sturdy_robust::check_radius(&problem, &knot, metric[k].rho, 200).unwrap();
+        assert!(check.absorbed, "knot {k}: {check:?}");
+        assert!(
+            metric[k].rho > 10.0,
+            "knot {k}: double stance absorbs some push"
+        );
+    }
+}
