@@ -18,6 +18,27 @@ fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
+/// The LP check of a radius `rho` at knot `k` of the outcome's trajectory.
+fn check_knot(
+    task: &ResolvedTask,
+    out: &Outcome,
+    k: usize,
+    rho: f64,
+    directions: usize,
+) -> sturdy_robust::RadiusCheck {
+    let tr = &out.trajectory;
+    let stance: Vec<bool> = (0..task.contacts.len())
+        .map(|c| task.schedule.in_stance(c, k))
+        .collect();
+    let knot = sturdy_robust::KnotState {
+        q: &tr.q[k],
+        u: &tr.u[k],
+        lambda: &tr.lambda[k],
+        stance: &stance,
+    };
+    sturdy_robust::check_radius(&suf_problem(task), &knot, rho, directions).unwrap()
+}
+
 /// Solves the robust task, checks the trajectory and its ρ at every knot; returns the outcome.
 fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     let task = task(name);
@@ -39,21 +60,11 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
         .as_ref()
         .expect("the robust variables");
     let metric = out.metric.as_ref().expect("the exact metric");
-    let problem = suf_problem(&task);
     let tr = &out.trajectory;
     let mut worst_ratio = f64::INFINITY;
     for k in 0..tr.t.len() {
-        let stance: Vec<bool> = (0..task.contacts.len())
-            .map(|c| task.schedule.in_stance(c, k))
-            .collect();
-        let knot = sturdy_robust::KnotState {
-            q: &tr.q[k],
-            u: &tr.u[k],
-            lambda: &tr.lambda[k],
-            stance: &stance,
-        };
         let rho = robust.rho[k];
-        let check = sturdy_robust::check_radius(&problem, &knot, rho, 360).unwrap();
+        let check = check_knot(&task, &out, k, rho, 360);
         assert!(
             check.absorbed,
             "{name} knot {k}: a push of 0.99 ρ = {:.3} N is not absorbed in every direction: {check:?}",
@@ -180,19 +191,9 @@ fn robust_walking_through_ripopt_has_a_checked_rho() {
     }
     assert!(out.converged(), "{:?}", out.status);
     let robust = out.trajectory.robust.as_ref().unwrap();
-    let problem = suf_problem(&task);
     let tr = &out.trajectory;
     for k in 0..tr.t.len() {
-        let stance: Vec<bool> = (0..task.contacts.len())
-            .map(|c| task.schedule.in_stance(c, k))
-            .collect();
-        let knot = sturdy_robust::KnotState {
-            q: &tr.q[k],
-            u: &tr.u[k],
-            lambda: &tr.lambda[k],
-            stance: &stance,
-        };
-        let check = sturdy_robust::check_radius(&problem, &knot, robust.rho[k], 360).unwrap();
+        let check = check_knot(&task, &out, k, robust.rho[k], 360);
         assert!(check.absorbed, "knot {k}: {check:?}");
         // The NLP's rows are relaxed by the slack where it is negative: its ρ may exceed the
         // radius by that much (here by 0.003 N at one knot with s = −0.05 N); the exact ρ
@@ -239,20 +240,10 @@ fn the_3d_biped_solves_with_the_robustness_term() {
     // κ has three components; the exact metric is checked by LPs over a Fibonacci sphere of
     // directions at every fifth knot.
     let metric = out.metric.as_ref().unwrap();
-    let problem = suf_problem(&task);
     let tr = &out.trajectory;
     for k in (0..tr.t.len()).step_by(5) {
-        let stance: Vec<bool> = (0..task.contacts.len())
-            .map(|c| task.schedule.in_stance(c, k))
-            .collect();
-        let knot = sturdy_robust::KnotState {
-            q: &tr.q[k],
-            u: &tr.u[k],
-            lambda: &tr.lambda[k],
-            stance: &stance,
-        };
         assert_eq!(metric[k].kbar.len(), task.contacts.len() * 3 * 3);
-        let check = sturdy_robust::check_radius(&problem, &knot, metric[k].rho, 200).unwrap();
+        let check = check_knot(&task, &out, k, metric[k].rho, 200);
         assert!(check.absorbed, "knot {k}: {check:?}");
         assert!(
             metric[k].rho > 10.0,

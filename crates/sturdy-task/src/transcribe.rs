@@ -722,12 +722,7 @@ fn robustness_terms(
     let (nc, dim) = (task.contacts.len(), task.force_dim());
     let nk = sturdy_robust::kappa_dim(model);
     let eps = spec.smoothing;
-    let problem = sturdy_robust::SufProblem {
-        model,
-        contacts: &task.contacts,
-        friction: task.task.friction,
-        torque_limit: &task.u_limit,
-    };
+    let problem = crate::solve::suf_problem(task);
     let stance =
         |k: usize| -> Vec<bool> { (0..nc).map(|c| task.schedule.in_stance(c, k)).collect() };
     let active = robust_active_knots(task, guess);
@@ -895,12 +890,7 @@ fn com_push(
 /// every direction ([`sturdy_robust::resists_every_direction`], judged at the guess).
 fn robust_active_knots(task: &ResolvedTask, guess: &crate::guess::Trajectory) -> Vec<usize> {
     let nc = task.contacts.len();
-    let problem = sturdy_robust::SufProblem {
-        model: &task.model,
-        contacts: &task.contacts,
-        friction: task.task.friction,
-        torque_limit: &task.u_limit,
-    };
+    let problem = crate::solve::suf_problem(task);
     (0..task.times.len())
         .filter(|&k| {
             let stance: Vec<bool> = (0..nc).map(|c| task.schedule.in_stance(c, k)).collect();
