@@ -31,6 +31,6 @@ mod restoration;
 
 pub use backend::{solve_with_backend, Backend};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};
-pub use kkt::{Inertia, KktError, KktSolver};
+pub use kkt::{Factorization, Inertia, KktError, KktSolver};
 pub use options::{MuStrategy, Options};
 pub use problem::{EvalError, Problem};

@@ -2,7 +2,7 @@
 //! the eigenvalues, solutions against a dense LU solve, on random sparse KKT matrices.
 
 use nalgebra::DMatrix;
-use sturdy_nlp::KktSolver;
+use sturdy_nlp::{Factorization, KktSolver};
 
 struct Rng(u64);
 impl Rng {
@@ -61,13 +61,19 @@ fn random_kkt(
 
 #[test]
 fn inertia_and_solutions_match_dense_linear_algebra() {
+    for kind in [Factorization::Simplicial, Factorization::Supernodal] {
+        inertia_and_solutions(kind);
+    }
+}
+
+fn inertia_and_solutions(kind: Factorization) {
     let mut rng = Rng(1);
     for trial in 0..60 {
         let (nx, nc) = (5 + trial % 20, 1 + trial % 7);
         let dw = if trial % 3 == 0 { 0.0 } else { 3.0 };
         let (pattern, values, dense) = random_kkt(&mut rng, nx, nc, dw, 1e-8);
         let n = nx + nc;
-        let mut kkt = KktSolver::analyze(n, &pattern).unwrap();
+        let mut kkt = KktSolver::analyze_with(n, &pattern, kind).unwrap();
         let eig = dense.clone().symmetric_eigenvalues();
         let (pos, neg) = (
             eig.iter().filter(|&&e| e > 0.0).count(),
@@ -79,7 +85,7 @@ fn inertia_and_solutions_match_dense_linear_algebra() {
             assert_eq!(
                 (inertia.positive, inertia.negative, inertia.zero),
                 (pos, neg, 0),
-                "trial {trial}"
+                "{kind:?} trial {trial}"
             );
             let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
             let mut x = b.clone();
