@@ -226,3 +226,59 @@ fn an_infeasible_task_ends_locally_infeasible_and_still_writes_its_result() {
     let u = result["trajectory"]["u"]["l_knee"].as_array().unwrap();
     assert!(u.iter().all(|x| x.as_f64().unwrap().abs() <= 1.0 + 1e-6));
 }
+
+#[test]
+fn sweep_and_disturb_reject_bad_arguments_before_solving() {
+    let stand = tasks_dir().join("stand_shift.ron");
+    let stand = stand.to_str().unwrap();
+    let (code, _, err) = sturdy(&["disturb", stand, "--knot", "999"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("--knot 999") && err.contains("knots 0 to 50"),
+        "{err}"
+    );
+    let (code, _, err) = sturdy(&["disturb", stand, "--knot", "3", "--duration", "forever"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("--duration forever") && err.contains("\"held\""),
+        "{err}"
+    );
+    let (code, _, err) = sturdy(&["disturb", stand, "--knot", "3", "--strategy", "brave"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("--strategy brave"), "{err}");
+    let cartpole = tasks_dir().join("cartpole_swingup.ron");
+    let (code, _, err) = sturdy(&["sweep", cartpole.to_str().unwrap(), "--weights", "0,1"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("needs contacts"), "{err}");
+}
+
+#[test]
+fn a_typo_in_the_robustness_options_names_the_field() {
+    let dir = scratch("robustness_typo");
+    let path = edited_task(&dir, |t| {
+        t.replace(
+            "    solver: (mu_strategy: Adaptive),",
+            "    solver: (mu_strategy: Adaptive),\n    robustness: (wieght: 1.0),",
+        )
+    });
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("wieght") && err.contains("weight"), "{err}");
+}
+
+#[test]
+fn robustness_options_out_of_their_domain_are_errors() {
+    let dir = scratch("robustness_domain");
+    let path = edited_task(&dir, |t| {
+        t.replace(
+            "    solver: (mu_strategy: Adaptive),",
+            "    solver: (mu_strategy: Adaptive),\n    robustness: (smoothing: 0.0),",
+        )
+    });
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("robustness.smoothing") && err.contains("positive"),
+        "{err}"
+    );
+}

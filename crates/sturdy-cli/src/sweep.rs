@@ -17,6 +17,9 @@ pub fn run(
     if task.contacts.is_empty() {
         return Err(format!("{}: a sweep of w_ρ needs contacts", path.display()));
     }
+    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(format!("--weights: {w} is not a non-negative weight"));
+    }
     let bar = ProgressBar::new(weights.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} weights, {elapsed}")

@@ -165,6 +165,30 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             format!("{} knots: at least 2 are needed", task.knots),
         ));
     }
+    if let Some(r) = &task.robustness {
+        for (field, value, strict) in [
+            ("weight", r.weight, false),
+            ("slack_weight", r.slack_weight, false),
+            ("smoothing", r.smoothing, true),
+            ("regularization", r.regularization, false),
+        ] {
+            if !(value.is_finite() && (value > 0.0 || (!strict && value == 0.0))) {
+                let must = if strict { "positive" } else { "non-negative" };
+                return Err(invalid(
+                    &format!("robustness.{field}"),
+                    format!("{value} must be {must}"),
+                ));
+            }
+        }
+        if task.contacts.is_empty() {
+            return Err(invalid(
+                "robustness",
+                "the robustness term needs contacts: without them every push is absorbed by \
+                 the fixed base"
+                    .into(),
+            ));
+        }
+    }
     if !(task.duration.is_finite() && task.duration > 0.0) {
         return Err(invalid(
             "duration",
