@@ -124,7 +124,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
         force: kappa.to_vec(),
         duration: PushDuration::Knot,
     };
-    let (status, tr, rejection) = reject(
+    let replanned = reject(
         &task,
         &reference,
         &push,
@@ -132,7 +132,12 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
         sturdy_nlp::Backend::default(),
     )
     .unwrap();
-    assert!(rejection.rejected(), "{status:?}");
+    assert!(
+        replanned.rejection.rejected(),
+        "{:?}",
+        replanned.outcome.status
+    );
+    let tr = &replanned.outcome.trajectory;
     // Eq 37c, 37g: the state and torques at the instance of disturbance are the planned ones.
     for (a, b) in [
         (&tr.q[0], &reference.q[k0]),

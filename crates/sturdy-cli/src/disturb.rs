@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use sturdy_nlp::Backend;
 use sturdy_task::{
     largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, write_files,
-    Push, PushDuration, Strategy,
+    Push, PushDuration, ResultFile, Strategy,
 };
 
 pub struct Args {
@@ -57,12 +57,19 @@ pub fn run(args: Args) -> Result<bool, String> {
     };
     let metric = robustness_metric(&task, &reference).map_err(|e| e.to_string())?;
     let at = &metric[args.knot];
+    let shown = at
+        .direction
+        .as_ref()
+        .map(|d| {
+            let parts: Vec<String> = d.iter().map(|x| format!("{x:.3}")).collect();
+            format!("({})", parts.join(", "))
+        })
+        .unwrap_or_else(|| "none".into());
     println!(
-        "reference at knot {} (t = {:.3} s): SUF magnitude {:.2} N, direction {:?}, limit {}",
+        "reference at knot {} (t = {:.3} s): SUF magnitude {:.2} N, direction {shown}, limit {}",
         args.knot,
         task.times[args.knot],
         at.rho,
-        at.direction,
         at.binding.as_deref().unwrap_or("-")
     );
     let direction: Vec<f64> = if args.direction == "suf" {
@@ -139,23 +146,36 @@ pub fn run(args: Args) -> Result<bool, String> {
         force: direction.iter().map(|d| d * magnitude).collect(),
         duration,
     };
-    let (status, _, rejection) = reject(&task, &reference, &push, strategy, Backend::default())
+    let replanned = reject(&task, &reference, &push, strategy, Backend::default())
         .map_err(|e| e.to_string())?;
+    let rejection = &replanned.rejection;
     println!(
         "push of {:.1} N: re-plan {:?} after {} iterations; mean SUF after the push {:.2} N",
         magnitude,
-        status,
+        replanned.outcome.status,
         rejection.stage.iterations,
         rejection.rho.iter().sum::<f64>() / rejection.rho.len() as f64
     );
-    let written = write_files(
-        &dir,
-        &[(
-            "rejection.json".into(),
-            serde_json::to_vec_pretty(&rejection).map_err(|e| e.to_string())?,
-        )],
-    )
-    .map_err(|e| format!("{}: {e}", dir.display()))?;
-    println!("written: {}", written[0].display());
+    // The re-planned trajectory as a result of its own (knots from the IoD), and the summary.
+    let result = ResultFile::new(&replanned.task, &replanned.outcome);
+    let mut files = vec![
+        (
+            "rejection.json".to_string(),
+            serde_json::to_vec_pretty(rejection).map_err(|e| e.to_string())?,
+        ),
+        (
+            "result.json".to_string(),
+            serde_json::to_vec_pretty(&result).map_err(|e| e.to_string())?,
+        ),
+        ("trajectory.csv".to_string(), result.csv().into_bytes()),
+    ];
+    files.extend(
+        crate::plots::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
+    );
+    let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
+    println!("results in {}:", dir.display());
+    for w in &written {
+        println!("  {}", w.display());
+    }
     Ok(rejection.rejected())
 }

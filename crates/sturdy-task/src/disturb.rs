@@ -7,9 +7,9 @@ use crate::error::TaskError;
 use crate::guess::{RobustKnots, Trajectory};
 use crate::resolve::{Replan, ResolvedCondition, ResolvedTask};
 use crate::schema::{Condition, Robustness};
-use crate::solve::{robustness_metric, solve_stage, warm_options, StageReport};
+use crate::solve::{robustness_metric, solve_stage, warm_options, Outcome, StageReport};
 use serde::{Deserialize, Serialize};
-use sturdy_nlp::{Backend, Status};
+use sturdy_nlp::Backend;
 
 /// How long the push lasts (the thesis does not say).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -186,6 +186,18 @@ impl Rejection {
     }
 }
 
+/// A re-plan: the task it solved (knots from the IoD), its outcome (a result file can be
+/// written from the two), and the summary.
+#[derive(Clone, Debug)]
+pub struct Replanned {
+    /// The re-plan's task.
+    pub task: ResolvedTask,
+    /// Its solve, with the exact metric of the re-planned trajectory.
+    pub outcome: Outcome,
+    /// The summary.
+    pub rejection: Rejection,
+}
+
 /// Re-plans `reference` after `push` (Eq 37), warm-started from the reference.
 pub fn reject(
     task: &ResolvedTask,
@@ -193,26 +205,29 @@ pub fn reject(
     push: &Push,
     strategy: Strategy,
     backend: Backend,
-) -> Result<(Status, Trajectory, Rejection), TaskError> {
+) -> Result<Replanned, TaskError> {
     let sub = replan_task(task, reference, push, strategy)?;
     let guess = guess_from(&sub, reference, push.knot)?;
     let options = warm_options(&sub, sub.task.robustness.as_ref());
-    let (status, traj, stage) = solve_stage(&sub, &guess, "replan", &options, backend);
-    let rho = robustness_metric(&sub, &traj)?
-        .iter()
-        .map(|m| m.rho)
-        .collect();
-    Ok((
-        status,
-        traj,
-        Rejection {
-            push: push.clone(),
-            strategy,
-            stage,
-            rho,
-            t: sub.times.clone(),
+    let (status, trajectory, stage) = solve_stage(&sub, &guess, "replan", &options, backend);
+    let metric = robustness_metric(&sub, &trajectory)?;
+    let rejection = Rejection {
+        push: push.clone(),
+        strategy,
+        stage: stage.clone(),
+        rho: metric.iter().map(|m| m.rho).collect(),
+        t: sub.times.clone(),
+    };
+    Ok(Replanned {
+        task: sub,
+        outcome: Outcome {
+            status,
+            trajectory,
+            stages: vec![stage],
+            metric: Some(metric),
         },
-    ))
+        rejection,
+    })
 }
 
 /// One step of a bisection.
@@ -262,7 +277,7 @@ pub fn largest_push(
             force: direction.iter().map(|d| d * magnitude).collect(),
             duration,
         };
-        let (_, _, r) = reject(task, reference, &push, strategy, backend)?;
+        let r = reject(task, reference, &push, strategy, backend)?.rejection;
         log::info!(
             "push {magnitude:.1} N: {} after {} iterations",
             r.stage.status,

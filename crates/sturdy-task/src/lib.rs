@@ -33,7 +33,7 @@ mod verify;
 
 pub use disturb::{
     largest_push, reject, replan_task, BisectionStep, LargestPush, Push, PushDuration, Rejection,
-    Strategy,
+    Replanned, Strategy,
 };
 pub use error::{closest, TaskError};
 pub use guess::{initial_guess, RobustKnots, Trajectory};
