@@ -9,15 +9,35 @@ use sturdy_task::{
     Push, PushDuration, ResultFile, Strategy,
 };
 
+/// The arguments of `sturdy disturb`.
+#[derive(clap::Args)]
 pub struct Args {
+    /// The task file (RON).
     pub task: PathBuf,
+    /// The instance of disturbance (knot index).
+    #[arg(long)]
     pub knot: usize,
+    /// The push direction: "suf" (the SUF direction at the knot) or its components ("1,0"
+    /// for +x in a planar model).
+    #[arg(long, default_value = "suf")]
     pub direction: String,
+    /// The push magnitude (N); default: the SUF magnitude at the knot.
+    #[arg(long)]
     pub magnitude: Option<f64>,
+    /// Find the largest magnitude that the re-plan still handles.
+    #[arg(long)]
     pub find_max: bool,
+    /// How long the push lasts: "held" (to the end) or "knot" (at the knot only).
+    #[arg(long, default_value = "held")]
     pub duration: String,
+    /// Rejection strategy: "robust" or "non-robust".
+    #[arg(long, default_value = "robust")]
     pub strategy: String,
+    /// The reference trajectory (a result.json of this task); default: solve the task.
+    #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// Output folder (default: results/<task name>/disturb).
+    #[arg(long)]
     pub out: Option<PathBuf>,
 }
 

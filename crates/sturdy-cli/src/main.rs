@@ -64,35 +64,7 @@ enum Command {
     },
     /// Disturbance rejection (Eq 37): push the CoM at a knot and re-plan the rest; with
     /// --find-max, the largest push the re-plan still handles, by bisection (Table I).
-    Disturb {
-        /// The task file (RON).
-        task: PathBuf,
-        /// The instance of disturbance (knot index).
-        #[arg(long)]
-        knot: usize,
-        /// The push direction: "suf" (the SUF direction at the knot) or its components
-        /// ("1,0" for +x in a planar model).
-        #[arg(long, default_value = "suf")]
-        direction: String,
-        /// The push magnitude (N); default: the SUF magnitude at the knot.
-        #[arg(long)]
-        magnitude: Option<f64>,
-        /// Find the largest magnitude that the re-plan still handles.
-        #[arg(long)]
-        find_max: bool,
-        /// How long the push lasts: "held" (to the end) or "knot" (at the knot only).
-        #[arg(long, default_value = "held")]
-        duration: String,
-        /// Rejection strategy: "robust" or "non-robust".
-        #[arg(long, default_value = "robust")]
-        strategy: String,
-        /// The reference trajectory (a result.json of this task); default: solve the task.
-        #[arg(long)]
-        reference: Option<PathBuf>,
-        /// Output folder (default: results/<task name>/disturb).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Disturb(disturb::Args),
     /// Validate a task file without solving: print the resolved schedule and the NLP's size.
     Check {
         /// The task file (RON).
@@ -157,27 +129,7 @@ fn main() -> ExitCode {
             out,
             backend,
         } => sweep::run(&task, &weights, out, &backend),
-        Command::Disturb {
-            task,
-            knot,
-            direction,
-            magnitude,
-            find_max,
-            duration,
-            strategy,
-            reference,
-            out,
-        } => disturb::run(disturb::Args {
-            task,
-            knot,
-            direction,
-            magnitude,
-            find_max,
-            duration,
-            strategy,
-            reference,
-            out,
-        }),
+        Command::Disturb(args) => disturb::run(args),
         Command::Check { task, export } => solve::check(&task, export.as_deref()).map(|()| true),
     };
     match result {

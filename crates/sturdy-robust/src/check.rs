@@ -30,32 +30,26 @@ fn columns(problem: &SufProblem, knot: &KnotState, stance_rows: &[usize]) -> Col
     let mut data = Data::<f64>::new(model);
     let zeros_v = vec![0.0; nv];
     let zeros_u = vec![0.0; model.actuated_dofs().len()];
-    let mut lambda = vec![0.0; nc * dim];
-    let base = contact_dynamics_residual(
-        model,
-        &mut data,
-        problem.contacts,
-        knot.q,
-        &zeros_v,
-        &zeros_v,
-        &zeros_u,
-        &lambda,
-    );
+    // At rest with no torques: RNEA(q, 0, 0) − J_cᵀλ, so J_cᵀ e = residual(0) − residual(e).
+    let mut residual = |lambda: &[f64]| {
+        contact_dynamics_residual(
+            model,
+            &mut data,
+            problem.contacts,
+            knot.q,
+            &zeros_v,
+            &zeros_v,
+            &zeros_u,
+            lambda,
+        )
+    };
+    let base = residual(&vec![0.0; nc * dim]);
     let contact = stance_rows
         .iter()
         .map(|&row| {
-            lambda.iter_mut().for_each(|x| *x = 0.0);
+            let mut lambda = vec![0.0; nc * dim];
             lambda[row] = 1.0;
-            let r = contact_dynamics_residual(
-                model,
-                &mut data,
-                problem.contacts,
-                knot.q,
-                &zeros_v,
-                &zeros_v,
-                &zeros_u,
-                &lambda,
-            );
+            let r = residual(&lambda);
             base.iter().zip(&r).map(|(b, x)| b - x).collect()
         })
         .collect();
