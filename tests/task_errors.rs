@@ -252,31 +252,29 @@ fn sweep_and_disturb_reject_bad_arguments_before_solving() {
     assert!(err.contains("needs contacts"), "{err}");
 }
 
-#[test]
-fn a_typo_in_the_robustness_options_names_the_field() {
-    let dir = scratch("robustness_typo");
+/// `sturdy check` on the standing task with `robustness` set to `options`: its error output.
+fn robustness_error(name: &str, options: &str) -> String {
+    let dir = scratch(name);
     let path = edited_task(&dir, |t| {
         t.replace(
             "    solver: (mu_strategy: Adaptive),",
-            "    solver: (mu_strategy: Adaptive),\n    robustness: (wieght: 1.0),",
+            &format!("    solver: (mu_strategy: Adaptive),\n    robustness: {options},"),
         )
     });
     let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
     assert_eq!(code, Some(1), "{err}");
+    err
+}
+
+#[test]
+fn a_typo_in_the_robustness_options_names_the_field() {
+    let err = robustness_error("robustness_typo", "(wieght: 1.0)");
     assert!(err.contains("wieght") && err.contains("weight"), "{err}");
 }
 
 #[test]
 fn robustness_options_out_of_their_domain_are_errors() {
-    let dir = scratch("robustness_domain");
-    let path = edited_task(&dir, |t| {
-        t.replace(
-            "    solver: (mu_strategy: Adaptive),",
-            "    solver: (mu_strategy: Adaptive),\n    robustness: (smoothing: 0.0),",
-        )
-    });
-    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
-    assert_eq!(code, Some(1), "{err}");
+    let err = robustness_error("robustness_domain", "(smoothing: 0.0)");
     assert!(
         err.contains("robustness.smoothing") && err.contains("positive"),
         "{err}"

@@ -16,17 +16,23 @@ fn jacobian_gradient_and_hessian_match_finite_differences() {
     check(sturdy_task::load_task(path).unwrap());
 }
 
-fn variant(dynamics: sturdy_task::DynamicsForm, scheme: sturdy_task::Scheme) {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tasks/stand_shift.ron"
-    ));
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut task = sturdy_task::parse_task(&text, path).unwrap();
-    task.dynamics = dynamics;
-    task.scheme = scheme;
+/// A task file of tasks/ cut to 11 knots, with `edit` applied before it is resolved.
+fn small_task(file: &str, edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tasks")
+        .join(file);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut task = sturdy_task::parse_task(&text, &path).unwrap();
     task.knots = 11;
-    check(sturdy_task::resolve(task, path).unwrap());
+    edit(&mut task);
+    sturdy_task::resolve(task, &path).unwrap()
+}
+
+fn variant(dynamics: sturdy_task::DynamicsForm, scheme: sturdy_task::Scheme) {
+    check(small_task("stand_shift.ron", |t| {
+        t.dynamics = dynamics;
+        t.scheme = scheme;
+    }));
 }
 
 #[test]
@@ -56,14 +62,7 @@ fn second_order_scheme_derivatives_match_finite_differences() {
 /// The robustness term (Eq 22, 24, 25 and its cost), on an 11-knot robust standing task.
 #[test]
 fn robustness_term_derivatives_match_finite_differences() {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tasks/stand_shift_robust.ron"
-    ));
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut task = sturdy_task::parse_task(&text, path).unwrap();
-    task.knots = 11;
-    let resolved = sturdy_task::resolve(task, path).unwrap();
+    let resolved = small_task("stand_shift_robust.ron", |_| {});
     assert!(resolved.task.robustness.is_some());
     check(resolved);
 }
@@ -71,14 +70,7 @@ fn robustness_term_derivatives_match_finite_differences() {
 /// A re-plan's dynamics with the push `J_comᵀ κ` (Eq 37).
 #[test]
 fn pushed_dynamics_derivatives_match_finite_differences() {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../tasks/stand_shift.ron"
-    ));
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut task = sturdy_task::parse_task(&text, path).unwrap();
-    task.knots = 11;
-    let mut resolved = sturdy_task::resolve(task, path).unwrap();
+    let mut resolved = small_task("stand_shift.ron", |_| {});
     let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
     resolved.replan = Some(sturdy_task::Replan {
         push: (0..11).map(|k| vec![-30.0 + k as f64, 5.0]).collect(),
