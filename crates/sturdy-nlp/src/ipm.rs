@@ -708,8 +708,9 @@ fn solve_inner(
     for (k, &r) in nlp.row_of_slack.iter().enumerate() {
         kkt_pattern.push((nw + r, n + k));
     }
-    let mut kkt = match KktSolver::analyze(nw + m, &kkt_pattern) {
-        Ok(k) => {
+    let mut kkt = match KktSolver::analyze_kkt(nw + m, nw, &kkt_pattern, options.linear_solver) {
+        Ok(mut k) => {
+            k.set_pivot_tolerance(options.pivtol);
             log::debug!(
                 "KKT matrix: order {}, {} entries in the lower triangle, {} in the factor",
                 nw + m,
@@ -798,42 +799,31 @@ fn solve_inner(
         _ => return failed(Status::EvaluationError, x0),
     };
     if warm.is_none() && m > 0 {
-        // Least-squares constraint multipliers (Sec 3.6): [[1, Jᵀ], [J, 0]] [d; y] =
-        // [-(∇f - z_L + z_U); 0], discarded when larger than `constr_mult_init_max`.
-        let nh = nlp.hess_pattern.len();
-        kkt_values[..nh].iter_mut().for_each(|v| *v = 0.0);
-        for (k, (&a, &skip)) in nlp.jac.iter().zip(&jac_touches_fixed).enumerate() {
-            kkt_values[nh + k] = if skip { 0.0 } else { a };
-        }
-        kkt_values[nh + nlp.jac.len()..]
-            .iter_mut()
-            .for_each(|v| *v = -1.0);
-        kkt_shift[..nw].iter_mut().for_each(|v| *v = 1.0);
-        kkt_shift[nw..].iter_mut().for_each(|v| *v = 0.0);
-        if kkt
-            .factorize(&kkt_values, &kkt_shift)
-            .is_ok_and(|i| i.positive == nw && i.negative == m)
-        {
-            for i in 0..nw {
-                rhs[i] = if fixed[i] {
-                    0.0
-                } else {
-                    -(nlp.grad[i] - z_l[i] + z_u[i])
-                };
-            }
-            rhs[nw..].iter_mut().for_each(|v| *v = 0.0);
-            kkt.solve(&mut rhs, options.max_refinement_steps);
-            if norm_inf(&rhs[nw..]) <= options.constr_mult_init_max {
-                y.copy_from_slice(&rhs[nw..]);
-            }
-        }
+        least_squares_multipliers(
+            &nlp,
+            &mut kkt,
+            &mut kkt_values,
+            &mut kkt_shift,
+            &jac_touches_fixed,
+            &fixed,
+            (&z_l, &z_u),
+            &mut rhs,
+            &mut y,
+            options,
+        );
     }
     let theta0 = norm_1(&c);
     let theta_max = 1e4 * theta0.max(1.0);
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let mut delta_w_last = 0.0f64;
-    let mut singular_streak = 0usize;
+    // Once a factorisation needed δ_c > 0, the constraint Jacobian is taken as rank-deficient
+    // and every later iteration starts with δ_c (IPOPT's `perturb_always_cd`, switched on by
+    // the first need). Without a null-pivot test a dependent row's pivot is rounding noise:
+    // its sign can make the inertia look right for a matrix that is numerically singular, and
+    // the step from it is garbage; δ_c = 1e-8 μ^¼ costs nothing measurable where it is not
+    // needed.
+    let mut jac_degenerate = false;
     let mut acceptable_count = 0;
     let status;
     // Number of bounds that carry barrier terms (fixed for the solve).
@@ -853,6 +843,7 @@ fn solve_inner(
     // Per-iteration buffers, allocated once.
     let mut lambda_scaled = vec![0.0; m];
     let mut rhs_top = vec![0.0; nw];
+    let mut rhs_saved = vec![0.0; nw + m];
     let mut c_soc = vec![0.0; m];
     let mut sigma_diag = vec![0.0; nw];
     let (mut alpha_pr, mut alpha_du, mut ls_count) = (0.0, 0.0, 0usize);
@@ -1033,20 +1024,11 @@ fn solve_inner(
             negative: m,
             zero: 0,
         };
-        let (mut delta_w, mut delta_c) = (0.0f64, 0.0f64);
-        // A matrix that was singular without regularisation in the last iterations is so by
-        // structure (a zero pivot of the non-pivoting LDLᵀ at the same place): start from the
-        // regularisation that worked, and try without it again only now and then. The
-        // iterates are the same; one factorisation per iteration is saved.
-        let skip_unregularized = singular_streak >= 2 && singular_streak % 10 != 0;
-        if skip_unregularized {
-            delta_c = 1e-8 * mu.powf(0.25);
-            delta_w = if delta_w_last == 0.0 {
-                0.0
-            } else {
-                (delta_w_last / 3.0).max(1e-20)
-            };
-        }
+        // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
+        // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
+        let delta_c_bar = 1e-8 * mu.powf(0.25);
+        let mut delta_w = 0.0f64;
+        let mut delta_c = if jac_degenerate { delta_c_bar } else { 0.0 };
         let mut factored = false;
         for attempt in 0..60 {
             for i in 0..nw {
@@ -1065,23 +1047,24 @@ fn solve_inner(
                 Err(_) => break,
             };
             log::trace!(
-                "inertia correction {attempt}: {inertia:?}, δ_w {delta_w:e}, δ_c {delta_c:e}"
+                "inertia correction {attempt}: {inertia:?}, δ_w {delta_w:e}, δ_c {delta_c:e}, {} delayed pivots",
+                kkt.delayed_pivots()
             );
-            if attempt == 0 {
-                singular_streak = if skip_unregularized || inertia.zero > 0 {
-                    singular_streak + 1
-                } else {
-                    0
-                };
-            }
             if inertia == wanted {
                 factored = true;
                 break;
             }
-            if inertia.zero > 0 && delta_c == 0.0 {
-                delta_c = 1e-8 * mu.powf(0.25);
+            // A singular matrix first gets δ_c alone (IPOPT's PerturbForSingularity). So does
+            // one with too few negative eigenvalues: δ_w cannot add any (eigenvalues only grow
+            // with it), and the missing ones are rows of a rank-deficient Jacobian whose zero
+            // pivot came out as rounding noise of the wrong sign. Too many negative ones, or a
+            // singularity that δ_c did not cure, raise δ_w.
+            let too_few_negative = inertia.zero == 0 && inertia.negative < m;
+            if (inertia.zero > 0 || too_few_negative) && delta_c == 0.0 {
+                delta_c = delta_c_bar;
+                continue;
             }
-            delta_w = if attempt == 0 && delta_w == 0.0 {
+            delta_w = if delta_w == 0.0 {
                 if delta_w_last == 0.0 {
                     1e-4
                 } else {
@@ -1095,6 +1078,10 @@ fn solve_inner(
             if delta_w > 1e40 {
                 break;
             }
+        }
+        if factored && delta_c > 0.0 && !jac_degenerate {
+            jac_degenerate = true;
+            log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
         }
         if !factored {
             status = Status::LinearAlgebraError;
@@ -1132,8 +1119,20 @@ fn solve_inner(
         let tau = C.tau_min.max(1.0 - mu);
         rhs_top.copy_from_slice(&rhs[..nw]);
         let rhs_norm = norm_inf(&rhs);
-        let residual = kkt.solve(&mut rhs, options.max_refinement_steps);
+        rhs_saved.copy_from_slice(&rhs);
+        let mut residual = kkt.solve(&mut rhs, options.max_refinement_steps);
         log::trace!("KKT solve: residual {residual:.2e} of right-hand side {rhs_norm:.2e}");
+        // An inaccurate solve (IPOPT's residual_ratio_max): factor again with a stricter pivot
+        // threshold, if there is one, and solve again if the inertia is still right.
+        while residual > 1e-10 * rhs_norm.max(1.0) && kkt.increase_quality(options.pivtolmax) {
+            factorizations += 1;
+            if kkt.factorize(&kkt_values, &kkt_shift).ok() != Some(wanted) {
+                break;
+            }
+            rhs.copy_from_slice(&rhs_saved);
+            residual = kkt.solve(&mut rhs, options.max_refinement_steps);
+            log::trace!("KKT solve again: residual {residual:.2e}");
+        }
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
         dy.copy_from_slice(&rhs[nw..]);
@@ -1297,8 +1296,22 @@ fn solve_inner(
                         status = Status::RestorationFailed;
                         break;
                     }
-                    // Fresh multipliers: y = 0, bound multipliers kept within the safeguard.
+                    // Fresh multipliers: least squares for y (0 where they come out larger
+                    // than `constr_mult_init_max`), bound multipliers within the safeguard.
                     y.iter_mut().for_each(|v| *v = 0.0);
+                    least_squares_multipliers(
+                        &nlp,
+                        &mut kkt,
+                        &mut kkt_values,
+                        &mut kkt_shift,
+                        &jac_touches_fixed,
+                        &fixed,
+                        (&z_l, &z_u),
+                        &mut rhs,
+                        &mut y,
+                        options,
+                    );
+                    factorizations += 1;
                     for i in 0..nw {
                         if has_l[i] {
                             let s = slack_l(i, &w);
@@ -1386,5 +1399,51 @@ fn solve_inner(
             second_order_corrections,
         },
         x,
+    }
+}
+
+/// Least-squares constraint multipliers (Sec 3.6): `[[I, Jᵀ], [J, 0]] [d; y] = [-(∇f - z_L +
+/// z_U); 0]`, written to `y` unless larger than `constr_mult_init_max` (then `y` is left as
+/// it is). Used at a cold start and after a restoration phase. Overwrites the KKT values.
+#[allow(clippy::too_many_arguments)]
+fn least_squares_multipliers(
+    nlp: &Nlp<'_>,
+    kkt: &mut KktSolver,
+    kkt_values: &mut [f64],
+    kkt_shift: &mut [f64],
+    jac_touches_fixed: &[bool],
+    fixed: &[bool],
+    (z_l, z_u): (&[f64], &[f64]),
+    rhs: &mut [f64],
+    y: &mut [f64],
+    options: &Options,
+) {
+    let (nw, nh) = (fixed.len(), nlp.hess_pattern.len());
+    kkt_values[..nh].iter_mut().for_each(|v| *v = 0.0);
+    for (k, (&a, &skip)) in nlp.jac.iter().zip(jac_touches_fixed).enumerate() {
+        kkt_values[nh + k] = if skip { 0.0 } else { a };
+    }
+    kkt_values[nh + nlp.jac.len()..]
+        .iter_mut()
+        .for_each(|v| *v = -1.0);
+    kkt_shift[..nw].iter_mut().for_each(|v| *v = 1.0);
+    kkt_shift[nw..].iter_mut().for_each(|v| *v = 0.0);
+    let m = kkt_shift.len() - nw;
+    if kkt
+        .factorize(kkt_values, kkt_shift)
+        .is_ok_and(|i| i.positive == nw && i.negative == m)
+    {
+        for i in 0..nw {
+            rhs[i] = if fixed[i] {
+                0.0
+            } else {
+                -(nlp.grad[i] - z_l[i] + z_u[i])
+            };
+        }
+        rhs[nw..].iter_mut().for_each(|v| *v = 0.0);
+        kkt.solve(rhs, options.max_refinement_steps);
+        if norm_inf(&rhs[nw..]) <= options.constr_mult_init_max {
+            y.copy_from_slice(&rhs[nw..]);
+        }
     }
 }

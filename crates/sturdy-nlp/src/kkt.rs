@@ -16,6 +16,8 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
 
+use crate::multifrontal::Multifrontal;
+
 /// Signs of the pivots of a factorisation: by Sylvester's law of inertia, the numbers of
 /// positive, negative and zero eigenvalues of the matrix.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -28,19 +30,42 @@ pub struct Inertia {
     pub zero: usize,
 }
 
-/// How the LDLᵀ factor is laid out. Both give the same pivots, up to rounding.
+/// Which sparse `LDLᵀ` factors the KKT matrix. Without pivoting (faer's, simplicial or
+/// supernodal) a zero diagonal entry met before its partner stops the factorisation, and only
+/// regularisation gets past it; the pivoting one factors any non-singular matrix as it is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Factorization {
     /// faer's choice by the flop count of the symbolic analysis: simplicial for the planar
     /// trajectory problems, supernodal (dense blocks) for the 3D ones, where it is 1.5x faster.
     Auto,
-    /// Column by column: the solver's default ([`KktSolver::analyze`]). Without pivoting,
-    /// the rounding of the two layouts differs enough to change the path of a solve: the
-    /// robust 3D task converges in 101 iterations with this one, not at all with supernodes.
-    #[default]
+    /// Column by column, without pivoting ([`KktSolver::analyze`]).
     Simplicial,
     /// Dense supernodes.
     Supernodal,
+    /// Multifrontal `LDLᵀ` with threshold 1x1/2x2 pivoting and delayed pivots (as MA27 and
+    /// MA57): true inertia without perturbing a non-singular KKT matrix whose constraint rows
+    /// have zero diagonal entries. The interior-point method's default.
+    #[default]
+    Pivoting,
+}
+
+/// Threshold `u` of the pivoting factorisation's pivot test `|pivot| >= u · column max`:
+/// IPOPT's default for MA27 and MA57 (`ma27_pivtol`), small so that few pivots are delayed.
+/// [`KktSolver::increase_quality`] raises it where a solve turns out inaccurate.
+pub const DEFAULT_PIVOT_TOL: f64 = 1e-8;
+
+/// The factorisation behind a [`KktSolver`].
+enum Engine {
+    /// faer's `LDLᵀ` without pivoting, simplicial or supernodal.
+    Faer {
+        symbolic: Box<SymbolicCholesky<usize>>,
+        l_values: Vec<f64>,
+        factor_mem: MemBuffer,
+        solve_mem: MemBuffer,
+    },
+    /// Ours, with pivoting.
+    Multifrontal(Box<Multifrontal>),
 }
 
 /// What can go wrong in the linear algebra.
@@ -78,10 +103,7 @@ pub struct KktSolver {
     /// For each entry of the caller's pattern, its position in the CSC values (duplicates add).
     slot_of_entry: Vec<usize>,
     values: Vec<f64>,
-    symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f64>,
-    factor_mem: MemBuffer,
-    solve_mem: MemBuffer,
+    engine: Engine,
     /// Scratch for iterative refinement: the right-hand side and the residual.
     rhs_copy: Vec<f64>,
     residual: Vec<f64>,
@@ -93,12 +115,25 @@ impl KktSolver {
     /// (row >= column; repeated entries are summed). The diagonal is always included, so that
     /// regularisation can be added to it.
     pub fn analyze(n: usize, pattern: &[(usize, usize)]) -> Result<KktSolver, KktError> {
-        KktSolver::analyze_with(n, pattern, Factorization::Simplicial)
+        KktSolver::analyze_with(n, pattern, Factorization::default())
     }
 
     /// As [`KktSolver::analyze`], with the kind of factorisation chosen.
     pub fn analyze_with(
         n: usize,
+        pattern: &[(usize, usize)],
+        factorization: Factorization,
+    ) -> Result<KktSolver, KktError> {
+        KktSolver::analyze_kkt(n, n, pattern, factorization)
+    }
+
+    /// As [`KktSolver::analyze_with`], for a KKT matrix whose indices from `n_primal` on are
+    /// constraint rows (no diagonal but regularisation): the pivoting factorisation then
+    /// orders each constraint next to one of its variables, which spares it most delayed
+    /// pivots.
+    pub fn analyze_kkt(
+        n: usize,
+        n_primal: usize,
         pattern: &[(usize, usize)],
         factorization: Factorization,
     ) -> Result<KktSolver, KktError> {
@@ -128,33 +163,53 @@ impl KktSolver {
                 col_ptr[col] + rows.binary_search(&row).unwrap_or(0)
             })
             .collect();
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: match factorization {
-                Factorization::Auto => SupernodalThreshold::AUTO,
-                Factorization::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
-                Factorization::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
-            },
-            ..Default::default()
+        let mut diagonal_given = vec![false; n];
+        for &(row, col) in pattern {
+            if row == col {
+                diagonal_given[row] = true;
+            }
+        }
+        let engine = match factorization {
+            Factorization::Pivoting => Engine::Multifrontal(Box::new(Multifrontal::analyze(
+                n,
+                &col_ptr,
+                &row_idx,
+                (n_primal < n).then_some(n_primal),
+                &diagonal_given,
+                DEFAULT_PIVOT_TOL,
+            )?)),
+            _ => {
+                let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+                let params = CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: match factorization {
+                        Factorization::Auto => SupernodalThreshold::AUTO,
+                        Factorization::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
+                        _ => SupernodalThreshold::FORCE_SUPERNODAL,
+                    },
+                    ..Default::default()
+                };
+                let symbolic =
+                    factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
+                        .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
+                Engine::Faer {
+                    factor_mem: MemBuffer::new(
+                        symbolic
+                            .factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+                    ),
+                    solve_mem: MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)),
+                    l_values: vec![0.0; symbolic.len_val()],
+                    symbolic: Box::new(symbolic),
+                }
+            }
         };
-        let symbolic =
-            factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
-                .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
-        let factor_mem = MemBuffer::new(
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
-        );
-        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         let nnz = row_idx.len();
         Ok(KktSolver {
             n,
-            l_values: vec![0.0; symbolic.len_val()],
-            symbolic,
+            engine,
             col_ptr,
             row_idx,
             slot_of_entry,
             values: vec![0.0; nnz],
-            factor_mem,
-            solve_mem,
             rhs_copy: vec![0.0; n],
             residual: vec![0.0; n],
             factored: false,
@@ -168,7 +223,41 @@ impl KktSolver {
 
     /// Non-zeros of the factor L (a measure of fill-in).
     pub fn factor_nnz(&self) -> usize {
-        self.l_values.len()
+        match &self.engine {
+            Engine::Faer { l_values, .. } => l_values.len(),
+            Engine::Multifrontal(mf) => mf.factor_nnz(),
+        }
+    }
+
+    /// Raises the pivoting factorisation's threshold `u` to `min(u_max, u^0.75)`, as IPOPT does
+    /// when a solve is inaccurate (more stable pivots, more of them delayed). False when it is
+    /// at `u_max` already or the factorisation does not pivot; the next
+    /// [`KktSolver::factorize`] uses the new threshold.
+    pub fn increase_quality(&mut self, u_max: f64) -> bool {
+        match &mut self.engine {
+            Engine::Multifrontal(mf) if mf.pivot_tol() < u_max => {
+                let u = mf.pivot_tol().powf(0.75).min(u_max);
+                log::debug!("pivot tolerance raised to {u:.1e}");
+                mf.set_pivot_tol(u);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Sets the pivoting factorisation's threshold `u` (no effect without pivoting).
+    pub fn set_pivot_tolerance(&mut self, u: f64) {
+        if let Engine::Multifrontal(mf) = &mut self.engine {
+            mf.set_pivot_tol(u);
+        }
+    }
+
+    /// Pivots the last factorisation delayed to a later front (0 without pivoting).
+    pub fn delayed_pivots(&self) -> usize {
+        match &self.engine {
+            Engine::Faer { .. } => 0,
+            Engine::Multifrontal(mf) => mf.delayed_pivots(),
+        }
     }
 
     /// Factors the matrix with `values` at the analysed pattern (in the caller's order) plus
@@ -193,67 +282,43 @@ impl KktSolver {
         for (j, &d) in diagonal_shift.iter().enumerate().take(self.n) {
             self.values[self.col_ptr[j]] += d;
         }
-        let sym = SymbolicSparseColMatRef::new_checked(
-            self.n,
-            self.n,
-            &self.col_ptr,
-            None,
-            &self.row_idx,
-        );
-        let a = SparseColMatRef::new(sym, &self.values);
-        let result = self.symbolic.factorize_numeric_ldlt(
-            &mut self.l_values,
-            a,
-            Side::Lower,
-            LdltRegularization::default(),
-            Par::Seq,
-            MemStack::new(&mut self.factor_mem),
-            Default::default(),
-        );
-        self.factored = result.is_ok();
-        if result.is_err() {
-            return Ok(Inertia {
-                zero: 1,
-                ..Inertia::default()
-            });
-        }
-        Ok(self.inertia())
-    }
-
-    /// The signs of the pivots of the current factor: the diagonal `D` of `LDLᵀ`, the first
-    /// entry of each column of a simplicial factor, the diagonal of each supernode's dense
-    /// diagonal block in a supernodal one. A pivot that is not finite counts as zero.
-    fn inertia(&self) -> Inertia {
-        let mut inertia = Inertia::default();
-        let mut count = |d: f64| {
-            if !d.is_finite() || d == 0.0 {
-                inertia.zero += 1;
-            } else if d > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.negative += 1;
+        let inertia = match &mut self.engine {
+            Engine::Multifrontal(mf) => mf.factorize(&self.values),
+            Engine::Faer {
+                symbolic,
+                l_values,
+                factor_mem,
+                ..
+            } => {
+                let sym = SymbolicSparseColMatRef::new_checked(
+                    self.n,
+                    self.n,
+                    &self.col_ptr,
+                    None,
+                    &self.row_idx,
+                );
+                let a = SparseColMatRef::new(sym, &self.values);
+                let result = symbolic.factorize_numeric_ldlt(
+                    l_values,
+                    a,
+                    Side::Lower,
+                    LdltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(factor_mem),
+                    Default::default(),
+                );
+                if result.is_err() {
+                    Inertia {
+                        zero: 1,
+                        ..Inertia::default()
+                    }
+                } else {
+                    faer_inertia(symbolic, l_values, self.n)
+                }
             }
         };
-        match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => {
-                for &start in &s.col_ptr()[..self.n] {
-                    count(self.l_values[start]);
-                }
-            }
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                for sn in 0..s.n_supernodes() {
-                    let (begin, end) = (s.supernode_begin()[sn], s.supernode_end()[sn]);
-                    let ncols = end - begin;
-                    let nrows =
-                        ncols + s.col_ptr_for_row_idx()[sn + 1] - s.col_ptr_for_row_idx()[sn];
-                    let start = s.col_ptr_for_val()[sn];
-                    for j in 0..ncols {
-                        count(self.l_values[start + j * nrows + j]);
-                    }
-                }
-            }
-        }
-        inertia
+        self.factored = inertia.zero == 0;
+        Ok(inertia)
     }
 
     /// `y = K x` with the values of the last factorisation (both triangles).
@@ -271,9 +336,19 @@ impl KktSolver {
     }
 
     fn solve_once(&mut self, x: &mut [f64]) {
-        let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(&self.symbolic, &self.l_values);
-        let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
-        ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_mem));
+        match &mut self.engine {
+            Engine::Multifrontal(mf) => mf.solve(x),
+            Engine::Faer {
+                symbolic,
+                l_values,
+                solve_mem,
+                ..
+            } => {
+                let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(symbolic, l_values);
+                let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
+                ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(solve_mem));
+            }
+        }
     }
 
     /// Solves `K x = rhs` in place with the last factorisation, then up to `refinements` steps
@@ -313,4 +388,39 @@ impl KktSolver {
         self.rhs_copy = b;
         norm
     }
+}
+
+/// The signs of the pivots of the current factor: the diagonal `D` of `LDLᵀ`, the first
+/// entry of each column of a simplicial factor, the diagonal of each supernode's dense
+/// diagonal block in a supernodal one. A pivot that is not finite counts as zero.
+fn faer_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64], n: usize) -> Inertia {
+    let mut inertia = Inertia::default();
+    let mut count = |d: f64| {
+        if !d.is_finite() || d == 0.0 {
+            inertia.zero += 1;
+        } else if d > 0.0 {
+            inertia.positive += 1;
+        } else {
+            inertia.negative += 1;
+        }
+    };
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            for &start in &s.col_ptr()[..n] {
+                count(l_values[start]);
+            }
+        }
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            for sn in 0..s.n_supernodes() {
+                let (begin, end) = (s.supernode_begin()[sn], s.supernode_end()[sn]);
+                let ncols = end - begin;
+                let nrows = ncols + s.col_ptr_for_row_idx()[sn + 1] - s.col_ptr_for_row_idx()[sn];
+                let start = s.col_ptr_for_val()[sn];
+                for j in 0..ncols {
+                    count(l_values[start + j * nrows + j]);
+                }
+            }
+        }
+    }
+    inertia
 }

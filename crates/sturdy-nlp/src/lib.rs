@@ -25,6 +25,7 @@
 mod backend;
 mod ipm;
 mod kkt;
+mod multifrontal;
 mod options;
 mod problem;
 mod restoration;

@@ -36,6 +36,14 @@ pub struct Options {
     pub nlp_scaling_max_gradient: f64,
     /// Iterative-refinement steps per linear solve.
     pub max_refinement_steps: usize,
+    /// The KKT factorisation: `Pivoting` (multifrontal with 1x1/2x2 threshold pivoting, as
+    /// IPOPT's MA27/MA57; the default), or faer's `Simplicial` or `Supernodal` `LDLᵀ` without
+    /// pivoting.
+    pub linear_solver: crate::Factorization,
+    /// Pivot threshold of the pivoting factorisation (IPOPT's `ma27_pivtol`).
+    pub pivtol: f64,
+    /// Largest pivot threshold it is raised to when a solve is inaccurate (`ma27_pivtolmax`).
+    pub pivtolmax: f64,
     /// Barrier-parameter strategy: `Monotone` (IPOPT's default) or `Adaptive`.
     pub mu_strategy: MuStrategy,
     /// Smallest barrier parameter of the adaptive strategy.
@@ -81,6 +89,9 @@ impl Default for Options {
             warm_start_mult_bound_push: 1e-9,
             nlp_scaling_max_gradient: 100.0,
             max_refinement_steps: 3,
+            linear_solver: crate::Factorization::Pivoting,
+            pivtol: 1e-8,
+            pivtolmax: 1e-4,
             mu_strategy: MuStrategy::Monotone,
             mu_min: 1e-11,
             sigma_max: 100.0,

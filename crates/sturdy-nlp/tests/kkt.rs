@@ -1,5 +1,6 @@
 //! The sparse KKT solver against dense linear algebra (nalgebra): inertia against the signs of
-//! the eigenvalues, solutions against a dense LU solve, on random sparse KKT matrices.
+//! the eigenvalues, solutions against a dense LU solve, on random sparse KKT matrices; and the
+//! pivoting factorisation where the others cannot go (zero diagonal, singular matrices).
 
 use nalgebra::DMatrix;
 use sturdy_nlp::{Factorization, KktSolver};
@@ -61,13 +62,25 @@ fn random_kkt(
 
 #[test]
 fn inertia_and_solutions_match_dense_linear_algebra() {
-    for kind in [Factorization::Simplicial, Factorization::Supernodal] {
+    for kind in [
+        Factorization::Simplicial,
+        Factorization::Supernodal,
+        Factorization::Pivoting,
+    ] {
         inertia_and_solutions(kind);
     }
 }
 
 fn inertia_and_solutions(kind: Factorization) {
     let mut rng = Rng(1);
+    // The pivoting factorisation's default threshold (1e-8, as IPOPT's MA27) trades a little
+    // backward error, which the solver's iterative refinement and quality increase repair, for
+    // fewer delayed pivots.
+    let tol = if kind == Factorization::Pivoting {
+        1e-12
+    } else {
+        1e-14
+    };
     for trial in 0..60 {
         let (nx, nc) = (5 + trial % 20, 1 + trial % 7);
         let dw = if trial % 3 == 0 { 0.0 } else { 3.0 };
@@ -96,8 +109,8 @@ fn inertia_and_solutions(kind: Factorization) {
             let bv = nalgebra::DVector::from_vec(b.clone());
             let back = (&dense * &xv - &bv).amax() / (dense.amax() * xv.amax() + bv.amax());
             assert!(
-                back < 1e-14,
-                "trial {trial}: backward error {back:e} (residual {residual:e})"
+                back < tol,
+                "{kind:?} trial {trial}: backward error {back:e} (residual {residual:e})"
             );
             let cond = eig.amax() / eig.iter().fold(f64::INFINITY, |m, e| m.min(e.abs()));
             if cond < 1e6 {
@@ -172,13 +185,191 @@ fn a_large_banded_kkt_system() {
         pattern.push((nx + k, nx + k));
         values.push(-1e-8);
     }
-    let mut kkt = KktSolver::analyze(n, &pattern).unwrap();
-    let inertia = kkt.factorize(&values, &vec![0.0; n]).unwrap();
+    for kind in [
+        Factorization::Simplicial,
+        Factorization::Supernodal,
+        Factorization::Pivoting,
+    ] {
+        let mut kkt = KktSolver::analyze_with(n, &pattern, kind).unwrap();
+        let inertia = kkt.factorize(&values, &vec![0.0; n]).unwrap();
+        assert_eq!(
+            (inertia.positive, inertia.negative, inertia.zero),
+            (nx, nc, 0),
+            "{kind:?}"
+        );
+        let mut x: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let residual = kkt.solve(&mut x, 2);
+        assert!(residual < 1e-9, "{kind:?}: residual {residual:e}");
+    }
+}
+
+/// `rows` dense rows as KKT triplets: `[[H, Jᵀ], [J, 0]]` from a dense `h` (lower triangle
+/// used) and `j`, with an explicit zero block (no regularisation at all).
+fn saddle(h: &DMatrix<f64>, j: &DMatrix<f64>) -> (Vec<(usize, usize)>, Vec<f64>, DMatrix<f64>) {
+    let (nx, nc) = (h.nrows(), j.nrows());
+    let n = nx + nc;
+    let mut dense = DMatrix::zeros(n, n);
+    let (mut pattern, mut values) = (Vec::new(), Vec::new());
+    for c in 0..nx {
+        for r in c..nx {
+            if h[(r, c)] != 0.0 {
+                pattern.push((r, c));
+                values.push(h[(r, c)]);
+            }
+        }
+        for k in 0..nc {
+            if j[(k, c)] != 0.0 {
+                pattern.push((nx + k, c));
+                values.push(j[(k, c)]);
+            }
+        }
+    }
+    dense.view_mut((0, 0), (nx, nx)).copy_from(h);
+    dense.view_mut((nx, 0), (nc, nx)).copy_from(j);
+    dense.view_mut((0, nx), (nx, nc)).copy_from(&j.transpose());
+    (pattern, values, dense)
+}
+
+#[test]
+fn the_pivoting_factorisation_needs_no_regularisation() {
+    // H with zeros on its diagonal (variables that enter linearly) and an exact zero block:
+    // non-singular, inertia (nx, nc, 0), but every fixed-order LDLᵀ meets a zero pivot.
+    let mut rng = Rng(11);
+    for trial in 0..40 {
+        let nc = 2 + trial % 4;
+        let nx = 2 * nc + 2 + trial % 5;
+        let mut h = DMatrix::zeros(nx, nx);
+        for i in 0..nx {
+            // Half the diagonal is zero; the rest positive.
+            h[(i, i)] = if i % 2 == 0 { 0.0 } else { 1.0 + rng.f().abs() };
+        }
+        let mut j = DMatrix::zeros(nc, nx);
+        for k in 0..nc {
+            // Each constraint on a zero-diagonal variable of its own (so that H is positive
+            // definite on the null space of J), plus another variable.
+            j[(k, 2 * k)] = 1.0 + rng.f().abs();
+            j[(k, rng.below(nx))] += rng.f();
+        }
+        // H positive definite on null(J) needs every zero-diagonal variable constrained.
+        for i in (2 * nc..nx).step_by(2) {
+            h[(i, i)] = 1.0;
+        }
+        let (pattern, values, dense) = saddle(&h, &j);
+        let n = nx + nc;
+        let eig = dense.clone().symmetric_eigenvalues();
+        let smallest = eig.iter().fold(f64::INFINITY, |m, e| m.min(e.abs()));
+        if smallest < 1e-6 {
+            continue; // a random J that came out (nearly) rank-deficient
+        }
+        let pos = eig.iter().filter(|&&e| e > 0.0).count();
+        let mut kkt = KktSolver::analyze_kkt(n, nx, &pattern, Factorization::Pivoting).unwrap();
+        let inertia = kkt.factorize(&values, &vec![0.0; n]).unwrap();
+        assert_eq!(
+            (inertia.positive, inertia.negative, inertia.zero),
+            (pos, n - pos, 0),
+            "trial {trial}"
+        );
+        let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let mut x = b.clone();
+        kkt.solve(&mut x, 3);
+        let exact = dense
+            .clone()
+            .lu()
+            .solve(&nalgebra::DVector::from_vec(b))
+            .unwrap();
+        let err = (nalgebra::DVector::from_vec(x) - &exact).amax() / exact.amax().max(1.0);
+        assert!(err < 1e-9, "trial {trial}: error {err:e}");
+    }
+}
+
+#[test]
+fn a_rank_deficient_jacobian_never_passes_for_a_kkt_inertia() {
+    // Two identical constraint rows: the matrix is singular however H looks. The second row's
+    // pivot is zero or rounding noise; either way the inertia must not read (4, 2, 0), the one
+    // the interior-point method accepts, so that it regularises with δ_c.
+    let h = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![2.0, 3.0, 1.0, 5.0]));
+    let row = [0.3, -1.7, 0.0, 2.9];
+    let j = DMatrix::from_fn(2, 4, |_, c| row[c]);
+    let (pattern, values, _) = saddle(&h, &j);
+    let mut kkt = KktSolver::analyze_kkt(6, 4, &pattern, Factorization::Pivoting).unwrap();
+    let inertia = kkt.factorize(&values, &[0.0; 6]).unwrap();
+    assert!(
+        inertia.zero > 0 || inertia.negative < 2,
+        "{inertia:?} passes for a KKT inertia"
+    );
+    // δ_c on the constraint rows makes it non-singular: (4, 2, 0).
+    let inertia = kkt
+        .factorize(&values, &[0.0, 0.0, 0.0, 0.0, -1e-8, -1e-8])
+        .unwrap();
     assert_eq!(
         (inertia.positive, inertia.negative, inertia.zero),
-        (nx, nc, 0)
+        (4, 2, 0)
     );
-    let mut x: Vec<f64> = (0..n).map(|_| rng.f()).collect();
-    let residual = kkt.solve(&mut x, 2);
-    assert!(residual < 1e-9, "residual {residual:e}");
+}
+
+#[test]
+fn the_pivoting_factorisation_on_random_indefinite_matrices_with_zero_diagonals() {
+    // Half the variables without a diagonal entry, constraint rows of mixed scale: the
+    // factorisation must pivot and delay, and still be backward stable without refinement.
+    let mut rng = Rng(5);
+    let mut worst = 0.0f64;
+    for trial in 0..400 {
+        let nx = 20 + rng.below(150);
+        let nc = 1 + rng.below(nx / 2);
+        let n = nx + nc;
+        let mut dense = DMatrix::zeros(n, n);
+        let mut pattern = Vec::new();
+        let mut values = Vec::new();
+        let mut push = |r: usize, c: usize, v: f64, dense: &mut DMatrix<f64>| {
+            let (r, c) = if r >= c { (r, c) } else { (c, r) };
+            pattern.push((r, c));
+            values.push(v);
+            dense[(r, c)] += v;
+            if r != c {
+                dense[(c, r)] += v;
+            }
+        };
+        for i in 0..nx {
+            let zero = rng.f() < 0.0; // half the variables: no diagonal at all
+            if !zero {
+                push(i, i, 3.0 * rng.f(), &mut dense);
+            }
+            for _ in 0..2 {
+                let j = rng.below(nx);
+                if j != i {
+                    push(i, j, rng.f(), &mut dense);
+                }
+            }
+        }
+        for k in 0..nc {
+            for _ in 0..(1 + rng.below(4)) {
+                let j = rng.below(nx);
+                push(nx + k, j, rng.f() * 10f64.powf(2.0 * rng.f()), &mut dense);
+            }
+        }
+        let eig = dense.clone().symmetric_eigenvalues();
+        let smallest = eig.iter().fold(f64::INFINITY, |m, e| m.min(e.abs()));
+        let largest = eig.amax();
+        if smallest < 1e-6 * largest {
+            continue;
+        }
+        let pos = eig.iter().filter(|&&e| e > 0.0).count();
+        let mut kkt = KktSolver::analyze_kkt(n, nx, &pattern, Factorization::Pivoting).unwrap();
+        let inertia = kkt.factorize(&values, &vec![0.0; n]).unwrap();
+        assert_eq!(
+            (inertia.positive, inertia.negative, inertia.zero),
+            (pos, n - pos, 0),
+            "trial {trial} n {n} delayed {}",
+            kkt.delayed_pivots()
+        );
+        let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let mut x = b.clone();
+        kkt.solve(&mut x, 0);
+        let xv = nalgebra::DVector::from_vec(x);
+        let bv = nalgebra::DVector::from_vec(b);
+        let back = (&dense * &xv - &bv).amax() / (dense.amax() * xv.amax() + bv.amax());
+        worst = worst.max(back);
+        assert!(back < 1e-8, "trial {trial} n {n}: backward error {back:e} without refinement, delayed {}, cond {:e}", kkt.delayed_pivots(), largest / smallest);
+    }
+    println!("worst backward error {worst:e}");
 }

@@ -1,0 +1,886 @@
+//! A multifrontal `LDLᵀ` factorisation of a sparse symmetric indefinite matrix with threshold
+//! pivoting and delayed pivots, after Duff & Reid ("The multifrontal solution of indefinite
+//! sparse symmetric linear equations", ACM TOMS 9, 1983: the method of MA27/MA57, the linear
+//! solvers IPOPT ships with).
+//!
+//! Why it exists: a KKT matrix `[[H + Σ, Jᵀ], [J, 0]]` has zeros on the diagonal of its
+//! constraint rows, so an `LDLᵀ` in a fixed fill-reducing order meets zero or tiny pivots even
+//! where the matrix is non-singular and its inertia is right. Without pivoting the only way
+//! through is to perturb the matrix (IPOPT's δ_w and δ_c), which changes the Newton step. Here
+//! each front (a supernode of the fill-reducing order, plus the pivots its children could not
+//! take) picks 1x1 or 2x2 pivots from its fully-summed block with the threshold test
+//! `|pivot| >= u · (largest entry of its column)`; a column that fails is delayed to the
+//! parent front. The factorisation is then `P K Pᵀ = L D Lᵀ` with `D` block diagonal (1x1 and
+//! 2x2 blocks), and its inertia is that of `D` by Sylvester's law.
+//!
+//! The ordering and the supernodes come from faer's symbolic Cholesky analysis (AMD), once per
+//! structure. The dense kernels are plain loops over column-major fronts: the trajectory
+//! problems' fronts are small (tens of rows), where blocking does not pay.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::triangular::{matmul, BlockStructure};
+use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::{Accum, MatMut, MatRef, Par, Side};
+
+use crate::kkt::{Inertia, KktError};
+
+/// The factor of one front: its rows (global indices in the fill-reducing order, pivots
+/// first), its `L` columns and its `D` blocks.
+#[derive(Clone, Copy, Default)]
+struct FrontFactor {
+    /// Start of the front's rows in `rows`.
+    rows_start: usize,
+    /// Rows of the front (pivots, then the rows passed to the parent).
+    m: usize,
+    /// Pivots eliminated here.
+    npiv: usize,
+    /// Start of the `m x npiv` column-major `L` block in `l`.
+    l_start: usize,
+    /// Start of the front's pivots in `d_diag` and `d_off`.
+    d_start: usize,
+}
+
+/// What a front passes to its parent: the rows of its Schur complement (the delayed pivots
+/// first) and the complement's lower triangle, column-major `len x len`.
+#[derive(Default)]
+struct Contribution {
+    rows: Vec<usize>,
+    delayed: usize,
+    values: Vec<f64>,
+}
+
+/// A symmetric matrix analysed once (ordering, supernodes, tree) and factored many times.
+pub(crate) struct Multifrontal {
+    n: usize,
+    /// `forward[i]`: the original index of permuted index `i`; `inverse` the other way.
+    forward: Vec<usize>,
+    inverse: Vec<usize>,
+    /// The permuted lower triangle by column: rows, and the entry of the caller's values.
+    a_col_ptr: Vec<usize>,
+    a_row: Vec<usize>,
+    a_src: Vec<usize>,
+    /// Supernode `s` owns permuted columns `sn_begin[s]..sn_begin[s + 1]`; the rows of its
+    /// front below them are `sn_pattern[sn_pattern_ptr[s]..sn_pattern_ptr[s + 1]]`.
+    sn_begin: Vec<usize>,
+    sn_pattern_ptr: Vec<usize>,
+    sn_pattern: Vec<usize>,
+    /// Children of each supernode in the assembly tree.
+    child_ptr: Vec<usize>,
+    children: Vec<usize>,
+    parent: Vec<Option<usize>>,
+    /// Threshold `u` of the pivot test.
+    pivot_tol: f64,
+    // Numeric factor, reused across factorisations.
+    fronts: Vec<FrontFactor>,
+    rows: Vec<usize>,
+    l: Vec<f64>,
+    d_diag: Vec<f64>,
+    d_off: Vec<f64>,
+    contributions: Vec<Contribution>,
+    // Scratch.
+    front: Vec<f64>,
+    front_rows: Vec<usize>,
+    local: Vec<usize>,
+    work: Vec<f64>,
+    work2: Vec<f64>,
+    x: Vec<f64>,
+    /// Pivots delayed in the last factorisation (a measure of the pivoting it needed).
+    delayed_pivots: usize,
+    /// Symmetric equilibration `S` (per permuted index): the factor is of `S K S`, whose rows
+    /// have largest entries near 1, so that the pivot tests compare like with like.
+    row_scale: Vec<f64>,
+    row_max: Vec<f64>,
+    /// The matrix's values scaled, in the permuted CSC order.
+    scaled: Vec<f64>,
+}
+
+/// Outcome of the pivot search in a front.
+enum Pivot {
+    One(usize),
+    Two(usize, usize),
+}
+
+impl Multifrontal {
+    /// Analyses the lower-triangular CSC pattern (`col_ptr`, `row_idx`, sorted rows, diagonal
+    /// present) of an `n x n` symmetric matrix.
+    ///
+    /// With `n_primal`, indices from `n_primal` on are the constraint rows of a KKT matrix (zero
+    /// on the diagonal), and `diagonal_given[i]` says whether the caller's pattern has a
+    /// diagonal entry for index `i`: see [`saddle_point_order`].
+    pub(crate) fn analyze(
+        n: usize,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        n_primal: Option<usize>,
+        diagonal_given: &[bool],
+        pivot_tol: f64,
+    ) -> Result<Multifrontal, KktError> {
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let order = match n_primal {
+            Some(nw) => Some(saddle_point_order(n, nw, col_ptr, row_idx, diagonal_given)?),
+            None => None,
+        };
+        let ordering = match &order {
+            Some((fwd, inv)) => SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n)),
+            None => SymmetricOrdering::Amd,
+        };
+        let symbolic = factorize_symbolic_cholesky(sym, Side::Lower, ordering, params)
+            .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
+        let (forward, inverse) = match symbolic.perm() {
+            Some(p) => {
+                let (f, i) = p.arrays();
+                (f.to_vec(), i.to_vec())
+            }
+            None => ((0..n).collect(), (0..n).collect()),
+        };
+        // faer may still choose a simplicial structure (a diagonal matrix, say): then every
+        // column is a supernode of its own, with its column of L below the diagonal as pattern.
+        let (sn_begin, sn_pattern_ptr, sn_pattern) = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let mut begin: Vec<usize> = sn.supernode_begin().to_vec();
+                begin.push(n);
+                (
+                    begin,
+                    sn.col_ptr_for_row_idx().to_vec(),
+                    sn.row_idx().to_vec(),
+                )
+            }
+            SymbolicCholeskyRaw::Simplicial(sim) => {
+                let (cp, ri) = (sim.col_ptr(), sim.row_idx());
+                let mut ptr = vec![0];
+                let mut pattern = Vec::new();
+                for j in 0..n {
+                    pattern.extend(ri[cp[j]..cp[j + 1]].iter().filter(|&&r| r != j));
+                    ptr.push(pattern.len());
+                }
+                ((0..=n).collect(), ptr, pattern)
+            }
+        };
+        let ns = sn_begin.len() - 1;
+        let mut sn_of_col = vec![0; n];
+        for s in 0..ns {
+            sn_of_col[sn_begin[s]..sn_begin[s + 1]].fill(s);
+        }
+        let parent: Vec<Option<usize>> = (0..ns)
+            .map(|s| {
+                sn_pattern[sn_pattern_ptr[s]..sn_pattern_ptr[s + 1]]
+                    .first()
+                    .map(|&r| sn_of_col[r])
+            })
+            .collect();
+        let mut child_count = vec![0; ns + 1];
+        for p in parent.iter().flatten() {
+            child_count[p + 1] += 1;
+        }
+        for s in 0..ns {
+            child_count[s + 1] += child_count[s];
+        }
+        let child_ptr = child_count.clone();
+        let mut children = vec![0; child_ptr[ns]];
+        let mut next = child_count;
+        for (s, p) in parent.iter().enumerate() {
+            if let Some(p) = *p {
+                children[next[p]] = s;
+                next[p] += 1;
+            }
+        }
+        // The permuted lower triangle, by column.
+        let mut per_col: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+        for c in 0..n {
+            for slot in col_ptr[c]..col_ptr[c + 1] {
+                let (pr, pc) = (inverse[row_idx[slot]], inverse[c]);
+                per_col[pr.min(pc)].push((pr.max(pc), slot));
+            }
+        }
+        let mut a_col_ptr = vec![0];
+        let (mut a_row, mut a_src) = (Vec::new(), Vec::new());
+        for col in &per_col {
+            for &(r, slot) in col {
+                a_row.push(r);
+                a_src.push(slot);
+            }
+            a_col_ptr.push(a_row.len());
+        }
+        Ok(Multifrontal {
+            n,
+            forward,
+            inverse,
+            a_col_ptr,
+            a_row,
+            a_src,
+            sn_begin,
+            sn_pattern_ptr,
+            sn_pattern,
+            child_ptr,
+            children,
+            parent,
+            pivot_tol,
+            fronts: vec![FrontFactor::default(); ns],
+            rows: Vec::new(),
+            l: Vec::new(),
+            d_diag: Vec::new(),
+            d_off: Vec::new(),
+            contributions: (0..ns).map(|_| Contribution::default()).collect(),
+            front: Vec::new(),
+            front_rows: Vec::new(),
+            local: vec![usize::MAX; n],
+            work: Vec::new(),
+            work2: Vec::new(),
+            x: vec![0.0; n],
+            delayed_pivots: 0,
+            row_scale: vec![1.0; n],
+            row_max: vec![0.0; n],
+            scaled: Vec::new(),
+        })
+    }
+
+    /// Entries of the factor `L` (below the diagonal blocks included) of the last
+    /// factorisation, or of the symbolic estimate before one.
+    pub(crate) fn factor_nnz(&self) -> usize {
+        if self.l.is_empty() {
+            (0..self.fronts.len())
+                .map(|s| {
+                    let nc = self.sn_begin[s + 1] - self.sn_begin[s];
+                    let np = self.sn_pattern_ptr[s + 1] - self.sn_pattern_ptr[s];
+                    nc * (nc + 1) / 2 + nc * np
+                })
+                .sum()
+        } else {
+            self.l.len()
+        }
+    }
+
+    /// Threshold `u` of the pivot test.
+    pub(crate) fn pivot_tol(&self) -> f64 {
+        self.pivot_tol
+    }
+
+    /// Sets the threshold `u` of the pivot test (the next factorisation uses it).
+    pub(crate) fn set_pivot_tol(&mut self, u: f64) {
+        self.pivot_tol = u;
+    }
+
+    /// Pivots that were delayed to a parent front in the last factorisation.
+    pub(crate) fn delayed_pivots(&self) -> usize {
+        self.delayed_pivots
+    }
+
+    /// Factors the matrix whose lower-triangle values are `values` (in the order of the CSC
+    /// given to [`Multifrontal::analyze`]) and returns the inertia. A zero pivot (an exactly
+    /// singular matrix, or a non-finite entry) stops the factorisation with `zero > 0`.
+    pub(crate) fn factorize(&mut self, values: &[f64]) -> Inertia {
+        self.rows.clear();
+        self.l.clear();
+        self.d_diag.clear();
+        self.d_off.clear();
+        self.delayed_pivots = 0;
+        self.equilibrate(values);
+        let ns = self.fronts.len();
+        for s in 0..ns {
+            if !self.factor_front(s) {
+                return Inertia {
+                    zero: self.n - self.d_diag.len(),
+                    ..Inertia::default()
+                };
+            }
+        }
+        self.inertia()
+    }
+
+    /// Ruiz's symmetric equilibration, three sweeps: `S ← S / sqrt(max |row of S K S|)`.
+    /// Inertia is unchanged (a congruence), and the threshold and null-pivot tests become
+    /// independent of how the rows happen to be scaled (MUMPS and MA57 scale too).
+    fn equilibrate(&mut self, values: &[f64]) {
+        self.row_scale.fill(1.0);
+        for _ in 0..3 {
+            self.row_max.fill(0.0);
+            for col in 0..self.n {
+                for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
+                    let row = self.a_row[k];
+                    let v =
+                        (values[self.a_src[k]] * self.row_scale[row] * self.row_scale[col]).abs();
+                    self.row_max[row] = self.row_max[row].max(v);
+                    self.row_max[col] = self.row_max[col].max(v);
+                }
+            }
+            for (s, &r) in self.row_scale.iter_mut().zip(&self.row_max) {
+                if r > 0.0 && r.is_finite() {
+                    *s /= r.sqrt();
+                }
+            }
+        }
+        self.scaled.clear();
+        for col in 0..self.n {
+            for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
+                let row = self.a_row[k];
+                self.scaled
+                    .push(values[self.a_src[k]] * self.row_scale[row] * self.row_scale[col]);
+            }
+        }
+    }
+
+    /// Assembles and partially factors the front of supernode `s`. False on a zero pivot.
+    fn factor_front(&mut self, s: usize) -> bool {
+        let (begin, end) = (self.sn_begin[s], self.sn_begin[s + 1]);
+        let pattern = &self.sn_pattern[self.sn_pattern_ptr[s]..self.sn_pattern_ptr[s + 1]];
+        // Rows of the front: own columns, the children's delayed pivots, then the pattern.
+        self.front_rows.clear();
+        self.front_rows.extend(begin..end);
+        for &c in &self.children[self.child_ptr[s]..self.child_ptr[s + 1]] {
+            let contribution = &self.contributions[c];
+            self.front_rows
+                .extend_from_slice(&contribution.rows[..contribution.delayed]);
+        }
+        let p = self.front_rows.len();
+        self.front_rows.extend_from_slice(pattern);
+        let m = self.front_rows.len();
+        for (i, &r) in self.front_rows.iter().enumerate() {
+            self.local[r] = i;
+        }
+        debug_assert!(self.children[self.child_ptr[s]..self.child_ptr[s + 1]]
+            .iter()
+            .all(|&c| self.contributions[c]
+                .rows
+                .iter()
+                .all(|&r| self.front_rows.get(self.local[r]) == Some(&r))));
+        self.front.clear();
+        self.front.resize(m * m, 0.0);
+        // The matrix's own entries of the columns this supernode owns.
+        for col in begin..end {
+            let j = self.local[col];
+            for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
+                let i = self.local[self.a_row[k]];
+                self.front[i.max(j) + i.min(j) * m] += self.scaled[k];
+            }
+        }
+        // Extend-add the children's Schur complements.
+        for ci in self.child_ptr[s]..self.child_ptr[s + 1] {
+            let contribution = &self.contributions[self.children[ci]];
+            let len = contribution.rows.len();
+            for b in 0..len {
+                let jb = self.local[contribution.rows[b]];
+                for a in b..len {
+                    let ia = self.local[contribution.rows[a]];
+                    self.front[ia.max(jb) + ia.min(jb) * m] += contribution.values[a + b * len];
+                }
+            }
+        }
+        let is_root = self.parent[s].is_none();
+        let Some(npiv) = self.partial_factor(m, p, is_root) else {
+            return false;
+        };
+        // Store the factor columns and pass the Schur complement up.
+        let d_start = self.d_diag.len() - npiv;
+        self.fronts[s] = FrontFactor {
+            rows_start: self.rows.len(),
+            m,
+            npiv,
+            l_start: self.l.len(),
+            d_start,
+        };
+        self.rows.extend_from_slice(&self.front_rows);
+        for j in 0..npiv {
+            self.l.extend_from_slice(&self.front[j * m..(j + 1) * m]);
+        }
+        let len = m - npiv;
+        let mut contribution = std::mem::take(&mut self.contributions[s]);
+        contribution.rows.clear();
+        contribution
+            .rows
+            .extend_from_slice(&self.front_rows[npiv..]);
+        contribution.delayed = p - npiv;
+        contribution.values.clear();
+        contribution.values.resize(len * len, 0.0);
+        for b in 0..len {
+            let src = (npiv + b) * m + npiv;
+            contribution.values[b * len + b..(b + 1) * len]
+                .copy_from_slice(&self.front[src + b..src + len]);
+        }
+        self.contributions[s] = contribution;
+        self.delayed_pivots += p - npiv;
+        true
+    }
+
+    /// Eliminates pivots from the first `p` (fully summed) columns of the `m x m` front, with
+    /// symmetric interchanges among them; returns how many it eliminated (the rest are delayed),
+    /// or None on a zero pivot. A root front must eliminate all `p`, taking the best pivot
+    /// left when none passes the threshold.
+    fn partial_factor(&mut self, m: usize, p: usize, is_root: bool) -> Option<usize> {
+        let u = self.pivot_tol;
+        let mut k = 0;
+        // Candidates are tested in passes over the fully-summed columns; one that fails stays
+        // where it is and is tested again only in the next pass (the eliminations may have
+        // changed it), so that a front with many delayed columns is not rescanned per pivot.
+        let mut next = 0;
+        let mut found_in_pass = false;
+        while k < p {
+            next = next.max(k);
+            if next == p {
+                if found_in_pass {
+                    next = k;
+                    found_in_pass = false;
+                    continue;
+                }
+                if !is_root {
+                    break;
+                }
+                let pivot = self.best_pivot(m, p, k)?;
+                k = self.apply_pivot(m, p, k, pivot);
+                continue;
+            }
+            match self.test_pivot(m, p, k, next, u) {
+                Some(pivot) => {
+                    k = self.apply_pivot(m, p, k, pivot);
+                    found_in_pass = true;
+                    next += 1;
+                }
+                None => next += 1,
+            }
+        }
+        self.update_contribution(m, p, k);
+        Some(k)
+    }
+
+    /// Moves the pivot to position `k` (and `k + 1`) and eliminates it; returns the next `k`.
+    fn apply_pivot(&mut self, m: usize, p: usize, k: usize, pivot: Pivot) -> usize {
+        match pivot {
+            Pivot::One(c) => {
+                self.swap(m, k, c);
+                self.eliminate_one(m, p, k);
+                k + 1
+            }
+            Pivot::Two(c, r) => {
+                self.swap(m, k, c);
+                // `r` may have been the row swapped out of position k.
+                let r = if r == k { c } else { r };
+                self.swap(m, k + 1, r);
+                self.eliminate_two(m, p, k);
+                k + 2
+            }
+        }
+    }
+
+    /// The Schur complement of the rows below the fully-summed ones: `C -= L₂ D L₂ᵀ` over the
+    /// `npiv` pivots, as one matrix product (the bulk of the flops, so faer's kernel).
+    fn update_contribution(&mut self, m: usize, p: usize, npiv: usize) {
+        let rest = m - p;
+        if npiv == 0 || rest == 0 {
+            return;
+        }
+        let d_start = self.d_diag.len() - npiv;
+        // W = L₂ D, column by column (a 2x2 block mixes its two columns).
+        self.work.clear();
+        self.work.resize(rest * npiv, 0.0);
+        let mut k = 0;
+        while k < npiv {
+            let (a, b) = (self.d_diag[d_start + k], self.d_off[d_start + k]);
+            if b == 0.0 {
+                for i in 0..rest {
+                    self.work[i + k * rest] = a * self.front[p + i + k * m];
+                }
+                k += 1;
+            } else {
+                let c = self.d_diag[d_start + k + 1];
+                for i in 0..rest {
+                    let (l1, l2) = (self.front[p + i + k * m], self.front[p + i + (k + 1) * m]);
+                    self.work[i + k * rest] = a * l1 + b * l2;
+                    self.work[i + (k + 1) * rest] = b * l1 + c * l2;
+                }
+                k += 2;
+            }
+        }
+        let (left, right) = self.front.split_at_mut(p * m);
+        let l2 = MatRef::from_column_major_slice(&left[..npiv * m], m, npiv).subrows(p, rest);
+        let w = MatRef::from_column_major_slice(&self.work, rest, npiv);
+        let c = MatMut::from_column_major_slice_mut(right, m, rest).subrows_mut(p, rest);
+        matmul(
+            c,
+            BlockStructure::TriangularLower,
+            Accum::Add,
+            l2,
+            BlockStructure::Rectangular,
+            w.transpose(),
+            BlockStructure::Rectangular,
+            -1.0,
+            Par::Seq,
+        );
+    }
+
+    #[inline]
+    fn at(&self, m: usize, i: usize, j: usize) -> f64 {
+        self.front[i.max(j) + i.min(j) * m]
+    }
+
+    /// Largest |entry| of active column `c` (rows `k..m`) off the diagonal, excluding row
+    /// `skip`, and the fully-summed row (in `k..p`) where it is largest.
+    fn column_max(&self, m: usize, p: usize, k: usize, c: usize, skip: usize) -> (f64, usize) {
+        let (mut gamma, mut arg, mut arg_val) = (0.0f64, usize::MAX, 0.0f64);
+        for i in k..m {
+            if i == c || i == skip {
+                continue;
+            }
+            let v = self.at(m, i, c).abs();
+            gamma = gamma.max(v);
+            if i < p && v > arg_val {
+                arg_val = v;
+                arg = i;
+            }
+        }
+        (gamma, arg)
+    }
+
+    /// Whether fully-summed column `c` gives an acceptable pivot at step `k`: a 1x1 pivot with
+    /// `|a_cc| >= u γ_c`, or else a 2x2 pivot with the column's largest fully-summed entry
+    /// that passes Duff and Reid's test `|P⁻¹| (γ_c, γ_r)ᵀ <= (1/u, 1/u)ᵀ`.
+    fn test_pivot(&self, m: usize, p: usize, k: usize, c: usize, u: f64) -> Option<Pivot> {
+        let d = self.at(m, c, c);
+        let (gamma, r) = self.column_max(m, p, k, c, usize::MAX);
+        if is_pivot(d) && d.abs() >= u * gamma {
+            return Some(Pivot::One(c));
+        }
+        if r == usize::MAX {
+            return None;
+        }
+        let (a, b, e) = (d, self.at(m, r, c), self.at(m, r, r));
+        let det = a * e - b * b;
+        if !is_pivot(det) {
+            return None;
+        }
+        let gc = self.column_max(m, p, k, c, r).0;
+        let gr = self.column_max(m, p, k, r, c).0;
+        ((e.abs() * gc + b.abs() * gr) * u <= det.abs()
+            && (b.abs() * gc + a.abs() * gr) * u <= det.abs())
+        .then_some(Pivot::Two(c, r))
+    }
+
+    /// At a root, where nothing passes the threshold: the largest non-zero diagonal entry, or
+    /// failing that the largest 2x2 block; None if the remaining block is zero (singular).
+    fn best_pivot(&self, m: usize, p: usize, k: usize) -> Option<Pivot> {
+        let best = (k..p).max_by(|&a, &b| {
+            let (x, y) = (self.at(m, a, a).abs(), self.at(m, b, b).abs());
+            x.total_cmp(&y)
+        })?;
+        let d = self.at(m, best, best);
+        if is_pivot(d) {
+            return Some(Pivot::One(best));
+        }
+        for c in k..p {
+            let (_, r) = self.column_max(m, p, k, c, usize::MAX);
+            if r != usize::MAX {
+                let (a, b, e) = (self.at(m, c, c), self.at(m, r, c), self.at(m, r, r));
+                if is_pivot(a * e - b * b) {
+                    return Some(Pivot::Two(c, r));
+                }
+            }
+        }
+        None
+    }
+
+    /// Symmetric interchange of rows and columns `a` and `b` of the front (lower storage),
+    /// including the `L` columns already computed, and of the front's row indices.
+    fn swap(&mut self, m: usize, a: usize, b: usize) {
+        if a == b {
+            return;
+        }
+        let (p, q) = (a.min(b), a.max(b));
+        let f = &mut self.front;
+        for j in 0..p {
+            f.swap(p + j * m, q + j * m);
+        }
+        for j in p + 1..q {
+            f.swap(j + p * m, q + j * m);
+        }
+        for i in q + 1..m {
+            f.swap(i + p * m, i + q * m);
+        }
+        f.swap(p + p * m, q + q * m);
+        self.front_rows.swap(p, q);
+    }
+
+    /// Eliminates the 1x1 pivot at `k`: column `k` becomes `L`'s, and the other fully-summed
+    /// columns (`..p`) are updated; the rest waits for [`Multifrontal::update_contribution`].
+    fn eliminate_one(&mut self, m: usize, p: usize, k: usize) {
+        let f = &mut self.front;
+        let d = f[k + k * m];
+        self.work.clear();
+        self.work.extend_from_slice(&f[k + k * m..(k + 1) * m]);
+        for i in k + 1..m {
+            f[i + k * m] /= d;
+        }
+        for j in k + 1..p {
+            let wj = self.work[j - k];
+            if wj == 0.0 {
+                continue;
+            }
+            let (head, tail) = f.split_at_mut(j * m);
+            let lk = &head[k * m..(k + 1) * m];
+            let col = &mut tail[..m];
+            for i in j..m {
+                col[i] -= lk[i] * wj;
+            }
+        }
+        self.d_diag.push(d);
+        self.d_off.push(0.0);
+    }
+
+    /// Eliminates the 2x2 pivot at `k, k + 1`, updating the fully-summed columns as
+    /// [`Multifrontal::eliminate_one`].
+    fn eliminate_two(&mut self, m: usize, p: usize, k: usize) {
+        let f = &mut self.front;
+        let (a, b, c) = (f[k + k * m], f[k + 1 + k * m], f[k + 1 + (k + 1) * m]);
+        let det = a * c - b * b;
+        self.work.clear();
+        self.work.extend_from_slice(&f[k * m..(k + 1) * m]);
+        self.work2.clear();
+        self.work2.extend_from_slice(&f[(k + 1) * m..(k + 2) * m]);
+        for i in k + 2..m {
+            let (w1, w2) = (self.work[i], self.work2[i]);
+            f[i + k * m] = (w1 * c - w2 * b) / det;
+            f[i + (k + 1) * m] = (w2 * a - w1 * b) / det;
+        }
+        // The 2x2 block lives in D; L's diagonal block is the identity.
+        f[k + 1 + k * m] = 0.0;
+        for j in k + 2..p {
+            let (w1, w2) = (self.work[j], self.work2[j]);
+            if w1 == 0.0 && w2 == 0.0 {
+                continue;
+            }
+            let (head, tail) = f.split_at_mut(j * m);
+            let l1 = &head[k * m..(k + 1) * m];
+            let l2 = &head[(k + 1) * m..(k + 2) * m];
+            let col = &mut tail[..m];
+            for i in j..m {
+                col[i] -= l1[i] * w1 + l2[i] * w2;
+            }
+        }
+        self.d_diag.push(a);
+        self.d_off.push(b);
+        self.d_diag.push(c);
+        self.d_off.push(0.0);
+    }
+
+    /// Inertia of `D`: a 1x1 block by its sign, a 2x2 block by its determinant's sign (both
+    /// of the trace's sign when positive, one of each when negative).
+    fn inertia(&self) -> Inertia {
+        let mut inertia = Inertia::default();
+        let mut i = 0;
+        while i < self.d_diag.len() {
+            if self.d_off[i] == 0.0 {
+                let d = self.d_diag[i];
+                if !d.is_finite() || d == 0.0 {
+                    inertia.zero += 1;
+                } else if d > 0.0 {
+                    inertia.positive += 1;
+                } else {
+                    inertia.negative += 1;
+                }
+                i += 1;
+            } else {
+                let (a, b, c) = (self.d_diag[i], self.d_off[i], self.d_diag[i + 1]);
+                let det = a * c - b * b;
+                if !det.is_finite() || det == 0.0 {
+                    inertia.zero += 2;
+                } else if det < 0.0 {
+                    inertia.positive += 1;
+                    inertia.negative += 1;
+                } else if a + c > 0.0 {
+                    inertia.positive += 2;
+                } else {
+                    inertia.negative += 2;
+                }
+                i += 2;
+            }
+        }
+        inertia
+    }
+
+    /// Solves `K x = b` in place with the last factorisation.
+    pub(crate) fn solve(&mut self, b: &mut [f64]) {
+        let x = &mut self.x;
+        for i in 0..self.n {
+            x[i] = b[self.forward[i]] * self.row_scale[i];
+        }
+        // Forward: L y = b, front by front.
+        for f in &self.fronts {
+            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            for j in 0..f.npiv {
+                let yj = x[rows[j]];
+                if yj == 0.0 {
+                    continue;
+                }
+                let l = &self.l[f.l_start + j * f.m..f.l_start + (j + 1) * f.m];
+                for i in j + 1..f.m {
+                    x[rows[i]] -= l[i] * yj;
+                }
+            }
+        }
+        // D z = y.
+        for f in &self.fronts {
+            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            let mut j = 0;
+            while j < f.npiv {
+                let off = self.d_off[f.d_start + j];
+                if off == 0.0 {
+                    x[rows[j]] /= self.d_diag[f.d_start + j];
+                    j += 1;
+                } else {
+                    let (a, c) = (self.d_diag[f.d_start + j], self.d_diag[f.d_start + j + 1]);
+                    let det = a * c - off * off;
+                    let (y1, y2) = (x[rows[j]], x[rows[j + 1]]);
+                    x[rows[j]] = (c * y1 - off * y2) / det;
+                    x[rows[j + 1]] = (a * y2 - off * y1) / det;
+                    j += 2;
+                }
+            }
+        }
+        // Backward: Lᵀ x = z, fronts in reverse.
+        for f in self.fronts.iter().rev() {
+            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            for j in (0..f.npiv).rev() {
+                let l = &self.l[f.l_start + j * f.m..f.l_start + (j + 1) * f.m];
+                let mut sum = 0.0;
+                for i in j + 1..f.m {
+                    sum += l[i] * x[rows[i]];
+                }
+                x[rows[j]] -= sum;
+            }
+        }
+        for i in 0..self.n {
+            b[self.forward[i]] = x[i] * self.row_scale[i];
+        }
+    }
+
+    /// Permuted index of original index `i` (for tests of the ordering).
+    #[allow(dead_code)]
+    pub(crate) fn permuted(&self, i: usize) -> usize {
+        self.inverse[i]
+    }
+}
+
+/// A fill-reducing order for a KKT matrix that keeps each constraint row next to a variable of
+/// it. A constraint row has a zero diagonal: ordered on its own, as AMD does with a row of few
+/// entries, it is a zero pivot wherever it lands first and must be delayed. Here each constraint
+/// is matched with a distinct variable of its row (greedily, fewest entries first), each pair is
+/// one node of the graph that AMD orders, and the pair is put back as variable then constraint:
+/// once the variable is eliminated, the constraint's pivot is no longer zero, and when the
+/// variable's is, the two make a 2x2 pivot in the same or the parent front.
+/// Returns the permutation (forward: new to old; inverse).
+fn saddle_point_order(
+    n: usize,
+    n_primal: usize,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    diagonal_given: &[bool],
+) -> Result<(Vec<usize>, Vec<usize>), KktError> {
+    // Variables of each constraint row, and the number of entries of each index.
+    let mut degree = vec![0usize; n];
+    let mut row_vars: Vec<Vec<usize>> = vec![Vec::new(); n - n_primal.min(n)];
+    // A variable without a Hessian diagonal entry in the pattern (one that enters only
+    // linearly, as accelerations do in inverse dynamics) has a zero pivot unless a bound's
+    // barrier term or δ_w fills it: it needs a partner constraint most.
+    for c in 0..n {
+        for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+            if r != c {
+                degree[r] += 1;
+                degree[c] += 1;
+            }
+            if r >= n_primal && c < n_primal {
+                row_vars[r - n_primal].push(c);
+            }
+        }
+    }
+    let mut partner = vec![usize::MAX; n];
+    let mut constraints: Vec<usize> = (n_primal..n).collect();
+    constraints.sort_by_key(|&r| degree[r]);
+    for r in constraints {
+        let best = row_vars[r - n_primal]
+            .iter()
+            .copied()
+            .filter(|&v| partner[v] == usize::MAX)
+            .min_by_key(|&v| (diagonal_given[v], degree[v]));
+        if let Some(v) = best {
+            partner[v] = r;
+            partner[r] = v;
+        }
+    }
+    // The compressed graph: one node per pair or unpaired index.
+    let mut node_of = vec![usize::MAX; n];
+    let mut members: Vec<(usize, usize)> = Vec::new();
+    for i in 0..n {
+        if node_of[i] != usize::MAX {
+            continue;
+        }
+        let node = members.len();
+        node_of[i] = node;
+        match partner[i] {
+            usize::MAX => members.push((i, usize::MAX)),
+            j => {
+                node_of[j] = node;
+                // Variable first.
+                members.push((i.min(j), i.max(j)));
+            }
+        }
+    }
+    let nn = members.len();
+    let mut cols: Vec<Vec<usize>> = vec![Vec::new(); nn];
+    for c in 0..n {
+        for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+            let (a, b) = (node_of[r], node_of[c]);
+            if a != b {
+                cols[a.min(b)].push(a.max(b));
+            }
+        }
+    }
+    let mut c_ptr = vec![0usize];
+    let mut c_row = Vec::new();
+    for (j, col) in cols.iter_mut().enumerate() {
+        col.push(j);
+        col.sort_unstable();
+        col.dedup();
+        c_row.extend_from_slice(col);
+        c_ptr.push(c_row.len());
+    }
+    let graph = SymbolicSparseColMatRef::new_checked(nn, nn, &c_ptr, None, &c_row);
+    let (mut node_fwd, mut node_inv) = (vec![0usize; nn], vec![0usize; nn]);
+    let mut mem = MemBuffer::new(amd::order_scratch::<usize>(nn, c_row.len()));
+    amd::order(
+        &mut node_fwd,
+        &mut node_inv,
+        graph,
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
+    let mut forward = Vec::with_capacity(n);
+    for &node in &node_fwd {
+        let (a, b) = members[node];
+        forward.push(a);
+        if b != usize::MAX {
+            forward.push(b);
+        }
+    }
+    let mut inverse = vec![0; n];
+    for (new, &old) in forward.iter().enumerate() {
+        inverse[old] = new;
+    }
+    Ok((forward, inverse))
+}
+
+/// Whether a diagonal entry (or a 2x2 block's determinant) can be a pivot: finite and not zero.
+/// As in MA27 there is no relative null-pivot test: where a rank-deficient matrix leaves
+/// rounding noise instead of a zero, the noise is a pivot, and the inertia it gives (too few
+/// negative eigenvalues, or a random sign) is what tells the interior-point method to add δ_c
+/// (see the inertia correction in `ipm.rs`).
+fn is_pivot(d: f64) -> bool {
+    d.is_finite() && d != 0.0
+}
