@@ -47,7 +47,8 @@ struct FrontFactor {
 }
 
 /// What a front passes to its parent: the rows of its Schur complement (the delayed pivots
-/// first) and the complement's lower triangle, column-major `len x len`.
+/// first) and the complement's lower triangle, packed by columns (column `b` holds rows
+/// `b..len`).
 #[derive(Default)]
 struct Contribution {
     rows: Vec<usize>,
@@ -87,6 +88,8 @@ pub(crate) struct Multifrontal {
     front: Vec<f64>,
     front_rows: Vec<usize>,
     local: Vec<usize>,
+    /// A child's rows as positions in its parent's front.
+    positions: Vec<usize>,
     work: Vec<f64>,
     work2: Vec<f64>,
     x: Vec<f64>,
@@ -234,6 +237,7 @@ impl Multifrontal {
             front: Vec::new(),
             front_rows: Vec::new(),
             local: vec![usize::MAX; n],
+            positions: Vec::new(),
             work: Vec::new(),
             work2: Vec::new(),
             x: vec![0.0; n],
@@ -353,8 +357,13 @@ impl Multifrontal {
                 .rows
                 .iter()
                 .all(|&r| self.front_rows.get(self.local[r]) == Some(&r))));
-        self.front.clear();
-        self.front.resize(m * m, 0.0);
+        // Only the lower triangle is ever read: zero just that.
+        if self.front.len() < m * m {
+            self.front.resize(m * m, 0.0);
+        }
+        for j in 0..m {
+            self.front[j * m + j..(j + 1) * m].fill(0.0);
+        }
         // The matrix's own entries of the columns this supernode owns.
         for col in begin..end {
             let j = self.local[col];
@@ -366,13 +375,18 @@ impl Multifrontal {
         // Extend-add the children's Schur complements.
         for ci in self.child_ptr[s]..self.child_ptr[s + 1] {
             let contribution = &self.contributions[self.children[ci]];
+            self.positions.clear();
+            self.positions
+                .extend(contribution.rows.iter().map(|&r| self.local[r]));
             let len = contribution.rows.len();
+            let mut start = 0;
             for b in 0..len {
-                let jb = self.local[contribution.rows[b]];
-                for a in b..len {
-                    let ia = self.local[contribution.rows[a]];
-                    self.front[ia.max(jb) + ia.min(jb) * m] += contribution.values[a + b * len];
+                let jb = self.positions[b];
+                let column = &contribution.values[start..start + len - b];
+                for (&ia, &x) in self.positions[b..].iter().zip(column) {
+                    self.front[ia.max(jb) + ia.min(jb) * m] += x;
                 }
+                start += len - b;
             }
         }
         let is_root = self.parent[s].is_none();
@@ -400,11 +414,11 @@ impl Multifrontal {
             .extend_from_slice(&self.front_rows[npiv..]);
         contribution.delayed = p - npiv;
         contribution.values.clear();
-        contribution.values.resize(len * len, 0.0);
         for b in 0..len {
-            let src = (npiv + b) * m + npiv;
-            contribution.values[b * len + b..(b + 1) * len]
-                .copy_from_slice(&self.front[src + b..src + len]);
+            let col = (npiv + b) * m;
+            contribution
+                .values
+                .extend_from_slice(&self.front[col + npiv + b..col + m]);
         }
         self.contributions[s] = contribution;
         self.delayed_pivots += p - npiv;
@@ -416,38 +430,50 @@ impl Multifrontal {
     /// or None on a zero pivot. A root front must eliminate all `p`, taking the best pivot
     /// left when none passes the threshold.
     fn partial_factor(&mut self, m: usize, p: usize, is_root: bool) -> Option<usize> {
+        // Pivots are sought in panels of the fully-summed columns: eliminating one updates only
+        // its panel's columns (all their rows), and the columns after the panel get the
+        // panel's update at once as a matrix product. Interchanges stay inside the panel; in
+        // lower-triangle storage they then touch no column after it. Candidates that fail
+        // stay at the front of the next panel, which takes `PANEL` more columns.
+        const PANEL: usize = 32;
         let u = self.pivot_tol;
-        let mut k = 0;
-        // Candidates are tested in passes over the fully-summed columns; one that fails stays
-        // where it is and is tested again only in the next pass (the eliminations may have
-        // changed it), so that a front with many delayed columns is not rescanned per pivot.
-        let mut next = 0;
-        let mut found_in_pass = false;
+        let (mut k, mut pe) = (0, 0);
         while k < p {
-            next = next.max(k);
-            if next == p {
-                if found_in_pass {
-                    next = k;
-                    found_in_pass = false;
+            let k0 = k;
+            pe = (pe + PANEL).min(p);
+            // Passes over the panel's candidates: one that fails is tested again only in the
+            // next pass (the eliminations may have changed it).
+            let (mut next, mut found_in_pass) = (k, false);
+            while k < pe {
+                next = next.max(k);
+                if next == pe {
+                    if !found_in_pass {
+                        break;
+                    }
+                    (next, found_in_pass) = (k, false);
                     continue;
                 }
+                match self.test_pivot(m, pe, k, next, u) {
+                    Some(pivot) => {
+                        k = self.apply_pivot(m, pe, k, pivot);
+                        found_in_pass = true;
+                    }
+                    None => next += 1,
+                }
+            }
+            if k < pe && pe == p {
+                // Every candidate failed: delay them, unless this is a root.
                 if !is_root {
+                    self.trailing_update(m, pe, k0, k);
                     break;
                 }
-                let pivot = self.best_pivot(m, p, k)?;
-                k = self.apply_pivot(m, p, k, pivot);
-                continue;
-            }
-            match self.test_pivot(m, p, k, next, u) {
-                Some(pivot) => {
+                while k < p {
+                    let pivot = self.best_pivot(m, p, k)?;
                     k = self.apply_pivot(m, p, k, pivot);
-                    found_in_pass = true;
-                    next += 1;
                 }
-                None => next += 1,
             }
+            self.trailing_update(m, pe, k0, k);
         }
-        self.update_contribution(m, p, k);
         Some(k)
     }
 
@@ -470,10 +496,10 @@ impl Multifrontal {
         }
     }
 
-    /// The Schur complement of the rows below the fully-summed ones: `C -= L₂ D L₂ᵀ` over the
-    /// `npiv` pivots, as one matrix product (the bulk of the flops, so faer's kernel).
-    fn update_contribution(&mut self, m: usize, p: usize, npiv: usize) {
-        let rest = m - p;
+    /// The update of the columns after a panel (`pe..m`) by its pivots `k0..k1`: `A₂₂ -= L₂ D
+    /// L₂ᵀ`, as one matrix product (the bulk of the flops, so faer's kernel).
+    fn trailing_update(&mut self, m: usize, pe: usize, k0: usize, k1: usize) {
+        let (p, rest, npiv) = (pe, m - pe, k1 - k0);
         if npiv == 0 || rest == 0 {
             return;
         }
@@ -481,26 +507,27 @@ impl Multifrontal {
         // W = L₂ D, column by column (a 2x2 block mixes its two columns).
         self.work.clear();
         self.work.resize(rest * npiv, 0.0);
-        let mut k = 0;
-        while k < npiv {
-            let (a, b) = (self.d_diag[d_start + k], self.d_off[d_start + k]);
+        let mut t = 0;
+        while t < npiv {
+            let (a, b) = (self.d_diag[d_start + t], self.d_off[d_start + t]);
+            let k = k0 + t;
             if b == 0.0 {
                 for i in 0..rest {
-                    self.work[i + k * rest] = a * self.front[p + i + k * m];
+                    self.work[i + t * rest] = a * self.front[p + i + k * m];
                 }
-                k += 1;
+                t += 1;
             } else {
-                let c = self.d_diag[d_start + k + 1];
+                let c = self.d_diag[d_start + t + 1];
                 for i in 0..rest {
                     let (l1, l2) = (self.front[p + i + k * m], self.front[p + i + (k + 1) * m]);
-                    self.work[i + k * rest] = a * l1 + b * l2;
-                    self.work[i + (k + 1) * rest] = b * l1 + c * l2;
+                    self.work[i + t * rest] = a * l1 + b * l2;
+                    self.work[i + (t + 1) * rest] = b * l1 + c * l2;
                 }
-                k += 2;
+                t += 2;
             }
         }
-        let (left, right) = self.front.split_at_mut(p * m);
-        let l2 = MatRef::from_column_major_slice(&left[..npiv * m], m, npiv).subrows(p, rest);
+        let (left, right) = self.front[..m * m].split_at_mut(p * m);
+        let l2 = MatRef::from_column_major_slice(&left[k0 * m..k1 * m], m, npiv).subrows(p, rest);
         let w = MatRef::from_column_major_slice(&self.work, rest, npiv);
         let c = MatMut::from_column_major_slice_mut(right, m, rest).subrows_mut(p, rest);
         matmul(
@@ -608,7 +635,7 @@ impl Multifrontal {
     }
 
     /// Eliminates the 1x1 pivot at `k`: column `k` becomes `L`'s, and the other fully-summed
-    /// columns (`..p`) are updated; the rest waits for [`Multifrontal::update_contribution`].
+    /// columns (`..p`) are updated; the rest waits for [`Multifrontal::trailing_update`].
     fn eliminate_one(&mut self, m: usize, p: usize, k: usize) {
         let f = &mut self.front;
         let d = f[k + k * m];
