@@ -70,12 +70,14 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
             "{name} knot {k}: a push of 0.99 ρ = {:.3} N is not absorbed in every direction: {check:?}",
             0.99 * rho
         );
-        // The NLP's ρ and the exact (unsmoothed) one never exceed the true radius.
+        // The exact (unsmoothed) ρ never exceeds the true radius; the NLP's rows are relaxed
+        // by the slack where it is negative, so its ρ may exceed the radius by that much.
         let tol = 1e-6 * check.radius.max(1.0);
         assert!(
-            rho <= check.radius + tol,
-            "{name} knot {k}: ρ {rho} > radius {}",
-            check.radius
+            rho <= check.radius + robust.slack[k].abs() + tol,
+            "{name} knot {k}: ρ {rho} > radius {} (slack {})",
+            check.radius,
+            robust.slack[k]
         );
         assert!(
             metric[k].rho <= check.radius + tol,
@@ -179,49 +181,20 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
     assert!(r1.iter().all(|x| x.abs() < 1e-6), "{r1:?}");
 }
 
-/// The robust walking pipeline through the optional ripopt backend (sturdy's own solver does
-/// not converge on its robust stage yet: docs/results.md), with the same LP check of ρ at
-/// every knot: `cargo test --release -p sturdy-cli --features ripopt --test robust -- --ignored`.
-#[cfg(feature = "ripopt")]
 #[test]
-#[ignore = "slow (about a minute); needs the ripopt feature"]
-fn robust_walking_through_ripopt_has_a_checked_rho() {
-    let task = task("walk_2m_5steps_robust");
-    let out = sturdy_task::solve_task_with(&task, sturdy_nlp::Backend::Ripopt).unwrap();
-    for s in &out.stages {
-        println!(
-            "[{}]: {} after {} iterations",
-            s.name, s.status, s.iterations
-        );
-    }
-    assert!(out.converged(), "{:?}", out.status);
-    let robust = out.trajectory.robust.as_ref().unwrap();
-    let tr = &out.trajectory;
-    for k in 0..tr.t.len() {
-        let check = check_knot(&task, &out, k, robust.rho[k], 360);
-        assert!(check.absorbed, "knot {k}: {check:?}");
-        // The NLP's rows are relaxed by the slack where it is negative: its ρ may exceed the
-        // radius by that much (here by 0.003 N at one knot with s = −0.05 N); the exact ρ
-        // may not.
-        let tol = 1e-6 * check.radius.max(1.0);
-        assert!(
-            robust.rho[k] <= check.radius + robust.slack[k].abs() + tol,
-            "knot {k}: ρ {} slack {} {check:?}",
-            robust.rho[k],
-            robust.slack[k]
-        );
-        let exact = out.metric.as_ref().unwrap()[k].rho;
-        assert!(
-            exact <= check.radius + tol,
-            "knot {k}: exact ρ {exact} {check:?}"
-        );
-    }
-    let exact: Vec<f64> = out.metric.unwrap().iter().map(|m| m.rho).collect();
-    println!(
-        "mean ρ {:.2} N (NLP), {:.2} N (exact); non-robust {:.2} N",
-        mean(&robust.rho),
-        mean(&exact),
-        -out.stages[1].objective
+fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
+    let (_task, out) = solve_and_check_rho("walk_2m_5steps_robust");
+    let non_robust = -out.stages[1].objective;
+    let robust = mean(
+        &out.metric
+            .unwrap()
+            .iter()
+            .map(|m| m.rho)
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        robust > non_robust,
+        "robust mean ρ {robust} vs non-robust {non_robust}"
     );
 }
 

@@ -110,8 +110,11 @@ fn main() -> ExitCode {
         1 => log::LevelFilter::Debug,
         _ => log::LevelFilter::Trace,
     };
+    // Our crates' logs at the chosen level; dependencies' (the URDF parser's trace of every
+    // XML event, say) only from warnings up.
     env_logger::Builder::new()
-        .filter_level(level)
+        .filter_level(level.min(log::LevelFilter::Warn))
+        .filter_module("sturdy", level)
         .format_target(false)
         .format_timestamp(None)
         .init();
