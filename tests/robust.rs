@@ -96,9 +96,10 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     (task, out)
 }
 
-#[test]
-fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
-    let (_task, out) = solve_and_check_rho("stand_shift_robust");
+/// The robust task's trajectory passes the LP check of ρ at every knot, and its mean exact ρ
+/// is above the non-robust trajectory's.
+fn robust_beats_non_robust(name: &str) {
+    let (_task, out) = solve_and_check_rho(name);
     // Stage 2 measured the non-robust trajectory (its objective is −mean ρ).
     let non_robust = -out.stages[1].objective;
     let robust = mean(
@@ -110,8 +111,13 @@ fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
     );
     assert!(
         robust > non_robust,
-        "robust mean ρ {robust} vs non-robust {non_robust}"
+        "{name}: robust mean ρ {robust} vs non-robust {non_robust}"
     );
+}
+
+#[test]
+fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
+    robust_beats_non_robust("stand_shift_robust");
 }
 
 #[test]
@@ -183,19 +189,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
 
 #[test]
 fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
-    let (_task, out) = solve_and_check_rho("walk_2m_5steps_robust");
-    let non_robust = -out.stages[1].objective;
-    let robust = mean(
-        &out.metric
-            .unwrap()
-            .iter()
-            .map(|m| m.rho)
-            .collect::<Vec<_>>(),
-    );
-    assert!(
-        robust > non_robust,
-        "robust mean ρ {robust} vs non-robust {non_robust}"
-    );
+    robust_beats_non_robust("walk_2m_5steps_robust");
 }
 
 #[test]

@@ -30,6 +30,19 @@ pub struct Inertia {
     pub zero: usize,
 }
 
+impl Inertia {
+    /// Counts one 1x1 pivot by its sign; one that is zero or not finite counts as zero.
+    pub(crate) fn count_pivot(&mut self, d: f64) {
+        if !d.is_finite() || d == 0.0 {
+            self.zero += 1;
+        } else if d > 0.0 {
+            self.positive += 1;
+        } else {
+            self.negative += 1;
+        }
+    }
+}
+
 /// Which sparse `LDLᵀ` factors the KKT matrix. Without pivoting (faer's, simplicial or
 /// supernodal) a zero diagonal entry met before its partner stops the factorisation, and only
 /// regularisation gets past it; the pivoting one factors any non-singular matrix as it is.
@@ -395,15 +408,7 @@ impl KktSolver {
 /// diagonal block in a supernodal one. A pivot that is not finite counts as zero.
 fn faer_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64], n: usize) -> Inertia {
     let mut inertia = Inertia::default();
-    let mut count = |d: f64| {
-        if !d.is_finite() || d == 0.0 {
-            inertia.zero += 1;
-        } else if d > 0.0 {
-            inertia.positive += 1;
-        } else {
-            inertia.negative += 1;
-        }
-    };
+    let mut count = |d: f64| inertia.count_pivot(d);
     match symbolic.raw() {
         SymbolicCholeskyRaw::Simplicial(s) => {
             for &start in &s.col_ptr()[..n] {

@@ -703,14 +703,7 @@ impl Multifrontal {
         let mut i = 0;
         while i < self.d_diag.len() {
             if self.d_off[i] == 0.0 {
-                let d = self.d_diag[i];
-                if !d.is_finite() || d == 0.0 {
-                    inertia.zero += 1;
-                } else if d > 0.0 {
-                    inertia.positive += 1;
-                } else {
-                    inertia.negative += 1;
-                }
+                inertia.count_pivot(self.d_diag[i]);
                 i += 1;
             } else {
                 let (a, b, c) = (self.d_diag[i], self.d_off[i], self.d_diag[i + 1]);

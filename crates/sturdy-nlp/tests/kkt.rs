@@ -19,6 +19,39 @@ impl Rng {
     }
 }
 
+/// A symmetric matrix built entry by entry: lower-triangle triplets (as `KktSolver` takes them)
+/// and the dense matrix they stand for, the independent oracle.
+struct Triplets {
+    pattern: Vec<(usize, usize)>,
+    values: Vec<f64>,
+    dense: DMatrix<f64>,
+}
+
+impl Triplets {
+    fn new(n: usize) -> Triplets {
+        Triplets {
+            pattern: Vec::new(),
+            values: Vec::new(),
+            dense: DMatrix::zeros(n, n),
+        }
+    }
+
+    /// Adds `v` at (r, c) and (c, r).
+    fn push(&mut self, r: usize, c: usize, v: f64) {
+        let (r, c) = if r >= c { (r, c) } else { (c, r) };
+        self.pattern.push((r, c));
+        self.values.push(v);
+        self.dense[(r, c)] += v;
+        if r != c {
+            self.dense[(c, r)] += v;
+        }
+    }
+
+    fn into_parts(self) -> (Vec<(usize, usize)>, Vec<f64>, DMatrix<f64>) {
+        (self.pattern, self.values, self.dense)
+    }
+}
+
 /// A random KKT matrix `[[H + δw 1, Jᵀ], [J, −δc 1]]` with `nx` variables and `nc`
 /// constraints, as lower-triangle triplets, and its dense form.
 fn random_kkt(
@@ -28,36 +61,24 @@ fn random_kkt(
     dw: f64,
     dc: f64,
 ) -> (Vec<(usize, usize)>, Vec<f64>, DMatrix<f64>) {
-    let n = nx + nc;
-    let mut pattern = Vec::new();
-    let mut values = Vec::new();
-    let mut dense = DMatrix::zeros(n, n);
-    let mut push = |r: usize, c: usize, v: f64, dense: &mut DMatrix<f64>| {
-        let (r, c) = if r >= c { (r, c) } else { (c, r) };
-        pattern.push((r, c));
-        values.push(v);
-        dense[(r, c)] += v;
-        if r != c {
-            dense[(c, r)] += v;
-        }
-    };
+    let mut m = Triplets::new(nx + nc);
     for i in 0..nx {
-        push(i, i, 2.0 * rng.f() + dw, &mut dense);
+        m.push(i, i, 2.0 * rng.f() + dw);
         for _ in 0..2 {
             let j = rng.below(nx);
-            push(i, j, 0.5 * rng.f(), &mut dense);
+            m.push(i, j, 0.5 * rng.f());
         }
     }
     for k in 0..nc {
         // Each constraint touches its own variable (full row rank) and two others.
-        push(nx + k, k % nx, 1.0 + rng.f().abs(), &mut dense);
+        m.push(nx + k, k % nx, 1.0 + rng.f().abs());
         for _ in 0..2 {
             let j = rng.below(nx);
-            push(nx + k, j, rng.f(), &mut dense);
+            m.push(nx + k, j, rng.f());
         }
-        push(nx + k, nx + k, -dc, &mut dense);
+        m.push(nx + k, nx + k, -dc);
     }
-    (pattern, values, dense)
+    m.into_parts()
 }
 
 #[test]
@@ -317,36 +338,26 @@ fn the_pivoting_factorisation_on_random_indefinite_matrices_with_zero_diagonals(
         let nx = 20 + rng.below(150);
         let nc = 1 + rng.below(nx / 2);
         let n = nx + nc;
-        let mut dense = DMatrix::zeros(n, n);
-        let mut pattern = Vec::new();
-        let mut values = Vec::new();
-        let mut push = |r: usize, c: usize, v: f64, dense: &mut DMatrix<f64>| {
-            let (r, c) = if r >= c { (r, c) } else { (c, r) };
-            pattern.push((r, c));
-            values.push(v);
-            dense[(r, c)] += v;
-            if r != c {
-                dense[(c, r)] += v;
-            }
-        };
+        let mut m = Triplets::new(n);
         for i in 0..nx {
             let zero = rng.f() < 0.0; // half the variables: no diagonal at all
             if !zero {
-                push(i, i, 3.0 * rng.f(), &mut dense);
+                m.push(i, i, 3.0 * rng.f());
             }
             for _ in 0..2 {
                 let j = rng.below(nx);
                 if j != i {
-                    push(i, j, rng.f(), &mut dense);
+                    m.push(i, j, rng.f());
                 }
             }
         }
         for k in 0..nc {
             for _ in 0..(1 + rng.below(4)) {
                 let j = rng.below(nx);
-                push(nx + k, j, rng.f() * 10f64.powf(2.0 * rng.f()), &mut dense);
+                m.push(nx + k, j, rng.f() * 10f64.powf(2.0 * rng.f()));
             }
         }
+        let (pattern, values, dense) = m.into_parts();
         let eig = dense.clone().symmetric_eigenvalues();
         let smallest = eig.iter().fold(f64::INFINITY, |m, e| m.min(e.abs()));
         let largest = eig.amax();
