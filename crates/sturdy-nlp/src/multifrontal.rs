@@ -59,9 +59,8 @@ struct Contribution {
 /// A symmetric matrix analysed once (ordering, supernodes, tree) and factored many times.
 pub(crate) struct Multifrontal {
     n: usize,
-    /// `forward[i]`: the original index of permuted index `i`; `inverse` the other way.
+    /// `forward[i]`: the original index of permuted index `i`.
     forward: Vec<usize>,
-    inverse: Vec<usize>,
     /// The permuted lower triangle by column: rows, and the entry of the caller's values.
     a_col_ptr: Vec<usize>,
     a_row: Vec<usize>,
@@ -217,7 +216,6 @@ impl Multifrontal {
         Ok(Multifrontal {
             n,
             forward,
-            inverse,
             a_col_ptr,
             a_row,
             a_src,
@@ -778,12 +776,6 @@ impl Multifrontal {
         for i in 0..self.n {
             b[self.forward[i]] = x[i] * self.row_scale[i];
         }
-    }
-
-    /// Permuted index of original index `i` (for tests of the ordering).
-    #[allow(dead_code)]
-    pub(crate) fn permuted(&self, i: usize) -> usize {
-        self.inverse[i]
     }
 }
 
