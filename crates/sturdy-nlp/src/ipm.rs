@@ -6,7 +6,7 @@
 //! `g_L <= s <= g_U`; equalities stay `g(x) - g_L = 0`. The primal vector is `w = (x, s)`.
 
 use crate::kkt::{Inertia, KktSolver};
-use crate::options::{MuStrategy, Options};
+use crate::options::{MuGlobalization, MuOracle, MuStrategy, Options};
 use crate::problem::{EvalError, Problem};
 use crate::restoration::{Feasibility, Restoration};
 use std::time::Instant;
@@ -506,6 +506,140 @@ fn fraction_to_boundary(v: &[f64], dv: &[f64], tau: f64) -> f64 {
     alpha
 }
 
+/// The quality function of the adaptive barrier update (Nocedal, Wächter and Waltz 2009, Sec
+/// 4; IPOPT's `mu_oracle quality-function` with its defaults: squared 2-norms, no centrality
+/// term): for a centring factor σ, the step `aff + σ cen` is cut to the boundary, and the
+/// optimality error after it is modelled as `(1 − α_du)² ‖∇L‖² + (1 − α_pr)² ‖c‖²` (each
+/// averaged over its entries) plus the mean squared complementarity of the trial point.
+struct QualityModel<'a> {
+    w: &'a [f64],
+    z_l: &'a [f64],
+    z_u: &'a [f64],
+    bounds: &'a Bounds<'a>,
+    /// Primal affine-scaling step (μ = 0) and centring step (the step for μ = `avg` minus it).
+    aff: &'a [f64],
+    cen: &'a [f64],
+    /// Average complementarity at the current point.
+    avg: f64,
+    tau: f64,
+    /// Mean squared dual and primal infeasibility at the current point.
+    dual: f64,
+    primal: f64,
+    /// Number of bounds with barrier terms.
+    nz: f64,
+}
+
+impl QualityModel<'_> {
+    /// The modelled optimality error after the step for μ = σ · `avg`.
+    fn quality(&self, sigma: f64) -> f64 {
+        let (b, mu) = (self.bounds, sigma * self.avg);
+        // Pass 1: the steps to the boundary (the bound-multiplier steps come from the primal
+        // step, see `multiplier_steps`).
+        let (mut a_pr, mut a_du) = (1.0f64, 1.0f64);
+        for i in 0..self.w.len() {
+            let dw = self.aff[i] + sigma * self.cen[i];
+            if b.has_lower[i] {
+                let s = self.w[i] - b.lower[i];
+                let dz = mu / s - self.z_l[i] - self.z_l[i] / s * dw;
+                if dw < 0.0 {
+                    a_pr = a_pr.min(-self.tau * s / dw);
+                }
+                if dz < 0.0 {
+                    a_du = a_du.min(-self.tau * self.z_l[i] / dz);
+                }
+            }
+            if b.has_upper[i] {
+                let s = b.upper[i] - self.w[i];
+                let dz = mu / s - self.z_u[i] + self.z_u[i] / s * dw;
+                if dw > 0.0 {
+                    a_pr = a_pr.min(self.tau * s / dw);
+                }
+                if dz < 0.0 {
+                    a_du = a_du.min(-self.tau * self.z_u[i] / dz);
+                }
+            }
+        }
+        // Pass 2: the trial point's complementarity.
+        let mut compl = 0.0;
+        for i in 0..self.w.len() {
+            let dw = self.aff[i] + sigma * self.cen[i];
+            if b.has_lower[i] {
+                let s = self.w[i] - b.lower[i];
+                let dz = mu / s - self.z_l[i] - self.z_l[i] / s * dw;
+                let p = (s + a_pr * dw) * (self.z_l[i] + a_du * dz);
+                compl += p * p;
+            }
+            if b.has_upper[i] {
+                let s = b.upper[i] - self.w[i];
+                let dz = mu / s - self.z_u[i] + self.z_u[i] / s * dw;
+                let p = (s - a_pr * dw) * (self.z_u[i] + a_du * dz);
+                compl += p * p;
+            }
+        }
+        (1.0 - a_du).powi(2) * self.dual + (1.0 - a_pr).powi(2) * self.primal + compl / self.nz
+    }
+
+    /// σ minimising the quality function over `[σ_min, σ_max]` (bounded by `mu_lo, mu_hi`), as
+    /// IPOPT: which side of σ = 1 it decreases towards, then a golden-section search there (at
+    /// most 8 sections, down to a relative width of 1e-2).
+    fn minimise(&self, sigma_min: f64, sigma_max: f64, mu_lo: f64, mu_hi: f64) -> f64 {
+        const TOL: f64 = 1e-2;
+        let below = 1.0 - TOL;
+        let (q1, q_below) = (self.quality(1.0), self.quality(below));
+        // The interval, and the quality at its ends where already known.
+        let (mut lo, mut up, mut q_lo, mut q_up);
+        if q_below > q1 {
+            (lo, up) = (1.0, sigma_max.min(mu_hi / self.avg));
+            if lo >= up {
+                return up;
+            }
+            (q_lo, q_up) = (Some(q1), None);
+        } else {
+            lo = sigma_min.max(mu_lo / self.avg);
+            up = lo.max(below).min(mu_hi / self.avg);
+            if lo >= up {
+                return lo;
+            }
+            (q_lo, q_up) = (None, Some(q_below));
+        }
+        let (lo0, up0) = (lo, up);
+        let g = 0.5 * (3.0 - 5f64.sqrt());
+        let (mut mid1, mut mid2) = (lo + g * (up - lo), lo + (1.0 - g) * (up - lo));
+        let (mut q_mid1, mut q_mid2) = (self.quality(mid1), self.quality(mid2));
+        let mut sections = 0;
+        while up - lo >= TOL * up && sections < 8 {
+            sections += 1;
+            if q_mid1 > q_mid2 {
+                (lo, mid1, q_mid1) = (mid1, mid2, q_mid2);
+                mid2 = lo + (1.0 - g) * (up - lo);
+                q_mid2 = self.quality(mid2);
+            } else {
+                (up, mid2, q_mid2) = (mid2, mid1, q_mid1);
+                mid1 = lo + g * (up - lo);
+                q_mid1 = self.quality(mid1);
+            }
+        }
+        let (mut sigma, q) = if q_mid1 < q_mid2 {
+            (mid1, q_mid1)
+        } else {
+            (mid2, q_mid2)
+        };
+        // An end of the interval that the search never moved away from may be better still.
+        if up == up0 {
+            if self.quality_or(q_up.take(), up) < q {
+                sigma = up;
+            }
+        } else if lo == lo0 && self.quality_or(q_lo.take(), lo) < q {
+            sigma = lo;
+        }
+        sigma
+    }
+
+    fn quality_or(&self, known: Option<f64>, sigma: f64) -> f64 {
+        known.unwrap_or_else(|| self.quality(sigma))
+    }
+}
+
 /// Solves the problem from its starting point.
 ///
 /// ```
@@ -817,6 +951,8 @@ fn solve_inner(
     let theta_min = 1e-4 * theta0.max(1.0);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let mut delta_w_last = 0.0f64;
+    // δ_w of the step that led to this iterate (the log's lg(rg); 0: none).
+    let mut delta_w_shown = 0.0f64;
     // Once a factorisation needed δ_c > 0, the constraint Jacobian is taken as rank-deficient
     // and every later iteration starts with δ_c (IPOPT's `perturb_always_cd`, switched on by
     // the first need). Without a null-pivot test a dependent row's pivot is rounding noise:
@@ -833,9 +969,12 @@ fn solve_inner(
     let adaptive = options.mu_strategy == MuStrategy::Adaptive && nz > 0.0;
     let mut free_mode = adaptive;
     let mut kkt_refs = std::collections::VecDeque::new();
+    // (objective, constraint violation) of free-mode iterates (`ObjConstrFilter`).
+    let mut mu_filter: Vec<(f64, f64)> = Vec::new();
     let mut mu_max = f64::NAN;
     let (mut dw, mut dy) = (vec![0.0; nw], vec![0.0; m]);
     let (mut dzl, mut dzu) = (vec![0.0; nw], vec![0.0; nw]);
+    let (mut step_aff, mut step_cen) = (vec![0.0; nw], vec![0.0; nw]);
     let mut grad_lag = vec![0.0; nw];
     let mut jty = vec![0.0; nw];
     let mut w_trial = vec![0.0; nw];
@@ -888,8 +1027,8 @@ fn solve_inner(
         let err0 = (inf_du / s_d).max(inf_pr).max(compl(0.0, &w) / s_c);
         if options.print_level >= 5 {
             let dnorm = if iter == 0 { 0.0 } else { norm_inf(&dw) };
-            let rg = if delta_w_last > 0.0 {
-                format!("{:6.1}", delta_w_last.log10())
+            let rg = if delta_w_shown > 0.0 {
+                format!("{:6.1}", delta_w_shown.log10())
             } else {
                 "     -".into()
             };
@@ -944,33 +1083,48 @@ fn solve_inner(
         // history; otherwise, and always in monotone mode, the Fiacco-McCormick rule (Eq 7).
         let mut probe = false;
         if adaptive {
-            let progress = |refs: &std::collections::VecDeque<f64>| {
-                refs.len() < options.adaptive_mu_kkterror_red_iters
-                    || err0
-                        <= options.adaptive_mu_kkterror_red_fact
-                            * refs.iter().fold(0.0f64, |a, &b| a.max(b))
+            // Free mode's progress test (IPOPT's CheckSufficientProgress).
+            let theta_now = norm_1(&c);
+            let progress = match options.adaptive_mu_globalization {
+                MuGlobalization::ObjConstrFilter => {
+                    let margin = 1e-5 * err0.min(1.0);
+                    mu_filter
+                        .iter()
+                        .all(|&(fi, ti)| f + margin <= fi || theta_now + margin <= ti)
+                }
+                MuGlobalization::KktError => {
+                    kkt_refs.len() < options.adaptive_mu_kkterror_red_iters
+                        || err0
+                            <= options.adaptive_mu_kkterror_red_fact
+                                * kkt_refs.iter().fold(0.0f64, |a, &b| a.max(b))
+                }
+                MuGlobalization::NeverMonotoneMode => true,
             };
             let avg_compl = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
             if mu_max.is_nan() {
-                mu_max = 1e3 * avg_compl.max(options.mu_init);
+                mu_max = 1e3 * avg_compl;
             }
-            if free_mode {
-                if progress(&kkt_refs) {
-                    probe = true;
-                } else {
-                    free_mode = false;
-                    mu = (options.adaptive_mu_monotone_init_factor * avg_compl)
-                        .clamp(options.mu_min, mu_max);
-                    filter.clear();
-                }
-            } else if progress(&kkt_refs) {
+            if free_mode && !progress {
+                free_mode = false;
+                mu = (options.adaptive_mu_monotone_init_factor * avg_compl)
+                    .clamp(options.mu_min, mu_max);
+                filter.clear();
+            } else if progress {
                 free_mode = true;
                 probe = true;
-            }
-            if probe {
-                kkt_refs.push_back(err0);
-                if kkt_refs.len() > options.adaptive_mu_kkterror_red_iters {
-                    kkt_refs.pop_front();
+                // Remember the point as accepted.
+                match options.adaptive_mu_globalization {
+                    MuGlobalization::ObjConstrFilter => {
+                        mu_filter.retain(|&(fi, ti)| fi < f || ti < theta_now);
+                        mu_filter.push((f, theta_now));
+                    }
+                    MuGlobalization::KktError => {
+                        kkt_refs.push_back(err0);
+                        if kkt_refs.len() > options.adaptive_mu_kkterror_red_iters {
+                            kkt_refs.pop_front();
+                        }
+                    }
+                    MuGlobalization::NeverMonotoneMode => {}
                 }
             }
         }
@@ -1090,24 +1244,53 @@ fn solve_inner(
         if delta_w > 0.0 {
             delta_w_last = delta_w;
         }
+        delta_w_shown = delta_w;
         if probe {
-            // Mehrotra's probing oracle: the affine-scaling step (μ = 0) to the boundary, and
-            // μ = σ · (average complementarity) with σ = (μ_aff / average)³.
+            // Free mode: μ = σ · (average complementarity), σ from the oracle. Both oracles look
+            // along the affine-scaling step (μ = 0); the quality function also along the
+            // centring step (the step's part that is linear in μ).
+            let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
             newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, 0.0);
             kkt.solve(&mut rhs, options.max_refinement_steps);
-            dw.copy_from_slice(&rhs[..nw]);
-            multiplier_steps(&w, &dw, &z_l, &z_u, &bounds, 0.0, &mut dzl, &mut dzu);
-            let a_pr = primal_fraction_to_boundary(&w, &dw, &bounds, 1.0);
-            let a_du =
-                fraction_to_boundary(&z_l, &dzl, 1.0).min(fraction_to_boundary(&z_u, &dzu, 1.0));
-            for i in 0..nw {
-                w_trial[i] = w[i] + a_pr * dw[i];
-                dzl[i] = z_l[i] + a_du * dzl[i];
-                dzu[i] = z_u[i] + a_du * dzu[i];
-            }
-            let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
-            let mu_aff = complementarity_sum(&w_trial, &dzl, &dzu, &bounds) / nz;
-            let sigma = (mu_aff / avg).powi(3).min(options.sigma_max);
+            step_aff.copy_from_slice(&rhs[..nw]);
+            let sigma = match options.mu_oracle {
+                MuOracle::Probing => {
+                    // Mehrotra: σ = (μ_aff / average)³, μ_aff the complementarity after the
+                    // affine step to the boundary.
+                    multiplier_steps(&w, &step_aff, &z_l, &z_u, &bounds, 0.0, &mut dzl, &mut dzu);
+                    let a_pr = primal_fraction_to_boundary(&w, &step_aff, &bounds, 1.0);
+                    let a_du = fraction_to_boundary(&z_l, &dzl, 1.0)
+                        .min(fraction_to_boundary(&z_u, &dzu, 1.0));
+                    for i in 0..nw {
+                        w_trial[i] = w[i] + a_pr * step_aff[i];
+                        dzl[i] = z_l[i] + a_du * dzl[i];
+                        dzu[i] = z_u[i] + a_du * dzu[i];
+                    }
+                    let mu_aff = complementarity_sum(&w_trial, &dzl, &dzu, &bounds) / nz;
+                    (mu_aff / avg).powi(3).min(options.sigma_max)
+                }
+                MuOracle::QualityFunction => {
+                    newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, avg);
+                    kkt.solve(&mut rhs, options.max_refinement_steps);
+                    for i in 0..nw {
+                        step_cen[i] = rhs[i] - step_aff[i];
+                    }
+                    let model = QualityModel {
+                        w: &w,
+                        z_l: &z_l,
+                        z_u: &z_u,
+                        bounds: &bounds,
+                        aff: &step_aff,
+                        cen: &step_cen,
+                        avg,
+                        tau: C.tau_min.max(1.0 - err0),
+                        dual: grad_lag.iter().map(|v| v * v).sum::<f64>() / nw.max(1) as f64,
+                        primal: c.iter().map(|v| v * v).sum::<f64>() / m.max(1) as f64,
+                        nz,
+                    };
+                    model.minimise(options.sigma_min, options.sigma_max, options.mu_min, mu_max)
+                }
+            };
             let mu_new = (sigma * avg).clamp(options.mu_min, mu_max);
             if mu_new != mu {
                 // The filter holds barrier values of the old μ.
@@ -1116,7 +1299,13 @@ fn solve_inner(
             mu = mu_new;
             newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, mu);
         }
-        let tau = C.tau_min.max(1.0 - mu);
+        // Fraction to the boundary: free mode ties it to the optimality error, the monotone rule
+        // to μ.
+        let tau = if probe {
+            C.tau_min.max(1.0 - err0)
+        } else {
+            C.tau_min.max(1.0 - mu)
+        };
         rhs_top.copy_from_slice(&rhs[..nw]);
         let rhs_norm = norm_inf(&rhs);
         rhs_saved.copy_from_slice(&rhs);

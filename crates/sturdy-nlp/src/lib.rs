@@ -33,5 +33,5 @@ mod restoration;
 pub use backend::{solve_with_backend, Backend};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};
 pub use kkt::{Factorization, Inertia, KktError, KktSolver};
-pub use options::{MuStrategy, Options};
+pub use options::{MuGlobalization, MuOracle, MuStrategy, Options};
 pub use problem::{EvalError, Problem};

@@ -48,11 +48,21 @@ pub struct Options {
     pub mu_strategy: MuStrategy,
     /// Smallest barrier parameter of the adaptive strategy.
     pub mu_min: f64,
-    /// Adaptive strategy: the largest centring factor σ of the probing oracle.
+    /// Adaptive strategy: how free mode picks μ, `QualityFunction` (IPOPT's default oracle) or
+    /// `Probing` (Mehrotra's).
+    pub mu_oracle: MuOracle,
+    /// Adaptive strategy: the largest centring factor σ of the oracle.
     pub sigma_max: f64,
-    /// Adaptive strategy: iterations of the KKT-error history that free mode must improve on.
+    /// Adaptive strategy: the smallest centring factor σ of the quality-function oracle.
+    pub sigma_min: f64,
+    /// Adaptive strategy: the test of free mode's progress, failing which the monotone rule
+    /// takes over (IPOPT's `adaptive_mu_globalization`).
+    pub adaptive_mu_globalization: MuGlobalization,
+    /// Adaptive strategy, `KktError` globalisation: iterations of the KKT-error history that
+    /// free mode must improve on.
     pub adaptive_mu_kkterror_red_iters: usize,
-    /// Adaptive strategy: required reduction of the KKT error against that history.
+    /// Adaptive strategy, `KktError` globalisation: required reduction of the KKT error against
+    /// that history.
     pub adaptive_mu_kkterror_red_fact: f64,
     /// Adaptive strategy: on falling back to monotone mode, μ = this × average complementarity.
     pub adaptive_mu_monotone_init_factor: f64,
@@ -67,9 +77,37 @@ pub enum MuStrategy {
     /// Fiacco-McCormick: μ decreases once the barrier problem is solved to `κ_ε μ`.
     #[default]
     Monotone,
-    /// Mehrotra's probing oracle picks μ every iteration while the KKT error keeps falling
+    /// An oracle ([`MuOracle`]) picks μ every iteration while the KKT error keeps falling
     /// ("free mode"); otherwise the monotone rule takes over until progress resumes.
     Adaptive,
+}
+
+/// How the adaptive strategy decides that free mode makes progress.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum MuGlobalization {
+    /// Each free-mode iterate must improve the objective or the constraint violation on every
+    /// earlier free-mode iterate (a filter of `(f, θ)` pairs, margin `1e-5 · min(1, error)`).
+    #[default]
+    ObjConstrFilter,
+    /// The optimality error must fall below the largest of the last
+    /// `adaptive_mu_kkterror_red_iters` free-mode errors (times `adaptive_mu_kkterror_red_fact`).
+    KktError,
+    /// Free mode always (no global convergence guarantee).
+    NeverMonotoneMode,
+}
+
+/// How the adaptive strategy's free mode picks μ = σ · (average complementarity).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum MuOracle {
+    /// The σ that minimises a model of the next iterate's optimality error (Nocedal, Wächter
+    /// and Waltz, "Adaptive barrier update strategies for nonlinear interior methods", SIAM J.
+    /// Optim. 19(4), 2009): a golden-section search along the affine and centring steps.
+    #[default]
+    QualityFunction,
+    /// Mehrotra's probing: σ = (complementarity after the affine step / before)³.
+    Probing,
 }
 
 impl Default for Options {
@@ -94,7 +132,10 @@ impl Default for Options {
             pivtolmax: 1e-4,
             mu_strategy: MuStrategy::Monotone,
             mu_min: 1e-11,
+            mu_oracle: MuOracle::QualityFunction,
             sigma_max: 100.0,
+            sigma_min: 1e-6,
+            adaptive_mu_globalization: MuGlobalization::ObjConstrFilter,
             adaptive_mu_kkterror_red_iters: 4,
             adaptive_mu_kkterror_red_fact: 0.9999,
             adaptive_mu_monotone_init_factor: 0.8,
