@@ -422,6 +422,29 @@ fn complementarity_sum(w: &[f64], z_l: &[f64], z_u: &[f64], b: &Bounds) -> f64 {
     sum
 }
 
+/// The primal-dual error of the barrier problem, `‖∇L‖₁ + ‖c‖₁ + ‖SZe − μe‖₁` (IPOPT's
+/// `primal_dual_system_error`, which the soft restoration phase reduces).
+fn primal_dual_error(
+    grad_lag: &[f64],
+    c: &[f64],
+    w: &[f64],
+    z_l: &[f64],
+    z_u: &[f64],
+    b: &Bounds,
+    mu: f64,
+) -> f64 {
+    let mut compl = 0.0;
+    for i in 0..w.len() {
+        if b.has_lower[i] {
+            compl += ((w[i] - b.lower[i]) * z_l[i] - mu).abs();
+        }
+        if b.has_upper[i] {
+            compl += ((b.upper[i] - w[i]) * z_u[i] - mu).abs();
+        }
+    }
+    norm_1(grad_lag) + norm_1(c) + compl
+}
+
 /// The Newton step's right-hand side for barrier parameter `mu`: `-(∇φ_μ + J_cᵀ y)` (zero on
 /// fixed variables) over `-c`.
 #[allow(clippy::too_many_arguments)]
@@ -511,72 +534,91 @@ fn fraction_to_boundary(v: &[f64], dv: &[f64], tau: f64) -> f64 {
 /// term): for a centring factor σ, the step `aff + σ cen` is cut to the boundary, and the
 /// optimality error after it is modelled as `(1 − α_du)² ‖∇L‖² + (1 − α_pr)² ‖c‖²` (each
 /// averaged over its entries) plus the mean squared complementarity of the trial point.
-struct QualityModel<'a> {
-    w: &'a [f64],
-    z_l: &'a [f64],
-    z_u: &'a [f64],
-    bounds: &'a Bounds<'a>,
-    /// Primal affine-scaling step (μ = 0) and centring step (the step for μ = `avg` minus it).
-    aff: &'a [f64],
-    cen: &'a [f64],
+#[derive(Default)]
+struct QualityModel {
+    /// Per bound with a barrier term: its slack `s` and multiplier `z`, and the steps of both
+    /// for the affine-scaling direction and per unit of σ (upper bounds with the slack's sign,
+    /// so that both kinds read alike: `dz = σ avg / s − z − (z / s) ds`).
+    s: Vec<f64>,
+    z: Vec<f64>,
+    ds_aff: Vec<f64>,
+    ds_cen: Vec<f64>,
+    dz_aff: Vec<f64>,
+    dz_cen: Vec<f64>,
     /// Average complementarity at the current point.
     avg: f64,
     tau: f64,
     /// Mean squared dual and primal infeasibility at the current point.
     dual: f64,
     primal: f64,
-    /// Number of bounds with barrier terms.
-    nz: f64,
 }
 
-impl QualityModel<'_> {
+impl QualityModel {
+    /// Loads the current point, its affine-scaling primal step `aff` (μ = 0) and its centring
+    /// step `cen` (the step for μ = `avg` minus `aff`). The buffers keep their capacity.
+    #[allow(clippy::too_many_arguments)]
+    fn load(
+        &mut self,
+        w: &[f64],
+        z_l: &[f64],
+        z_u: &[f64],
+        b: &Bounds,
+        aff: &[f64],
+        cen: &[f64],
+        avg: f64,
+    ) {
+        for v in [
+            &mut self.s,
+            &mut self.z,
+            &mut self.ds_aff,
+            &mut self.ds_cen,
+            &mut self.dz_aff,
+            &mut self.dz_cen,
+        ] {
+            v.clear();
+        }
+        let mut push = |s: f64, z: f64, ds_aff: f64, ds_cen: f64| {
+            self.s.push(s);
+            self.z.push(z);
+            self.ds_aff.push(ds_aff);
+            self.ds_cen.push(ds_cen);
+            self.dz_aff.push(-z - z / s * ds_aff);
+            self.dz_cen.push(avg / s - z / s * ds_cen);
+        };
+        for i in 0..w.len() {
+            if b.has_lower[i] {
+                push(w[i] - b.lower[i], z_l[i], aff[i], cen[i]);
+            }
+            if b.has_upper[i] {
+                push(b.upper[i] - w[i], z_u[i], -aff[i], -cen[i]);
+            }
+        }
+        self.avg = avg;
+    }
+
     /// The modelled optimality error after the step for μ = σ · `avg`.
     fn quality(&self, sigma: f64) -> f64 {
-        let (b, mu) = (self.bounds, sigma * self.avg);
-        // Pass 1: the steps to the boundary (the bound-multiplier steps come from the primal
-        // step, see `multiplier_steps`).
+        let tau = self.tau;
         let (mut a_pr, mut a_du) = (1.0f64, 1.0f64);
-        for i in 0..self.w.len() {
-            let dw = self.aff[i] + sigma * self.cen[i];
-            if b.has_lower[i] {
-                let s = self.w[i] - b.lower[i];
-                let dz = mu / s - self.z_l[i] - self.z_l[i] / s * dw;
-                if dw < 0.0 {
-                    a_pr = a_pr.min(-self.tau * s / dw);
-                }
-                if dz < 0.0 {
-                    a_du = a_du.min(-self.tau * self.z_l[i] / dz);
-                }
+        for i in 0..self.s.len() {
+            let ds = self.ds_aff[i] + sigma * self.ds_cen[i];
+            let dz = self.dz_aff[i] + sigma * self.dz_cen[i];
+            if ds < 0.0 {
+                a_pr = a_pr.min(-tau * self.s[i] / ds);
             }
-            if b.has_upper[i] {
-                let s = b.upper[i] - self.w[i];
-                let dz = mu / s - self.z_u[i] + self.z_u[i] / s * dw;
-                if dw > 0.0 {
-                    a_pr = a_pr.min(self.tau * s / dw);
-                }
-                if dz < 0.0 {
-                    a_du = a_du.min(-self.tau * self.z_u[i] / dz);
-                }
+            if dz < 0.0 {
+                a_du = a_du.min(-tau * self.z[i] / dz);
             }
         }
-        // Pass 2: the trial point's complementarity.
         let mut compl = 0.0;
-        for i in 0..self.w.len() {
-            let dw = self.aff[i] + sigma * self.cen[i];
-            if b.has_lower[i] {
-                let s = self.w[i] - b.lower[i];
-                let dz = mu / s - self.z_l[i] - self.z_l[i] / s * dw;
-                let p = (s + a_pr * dw) * (self.z_l[i] + a_du * dz);
-                compl += p * p;
-            }
-            if b.has_upper[i] {
-                let s = b.upper[i] - self.w[i];
-                let dz = mu / s - self.z_u[i] + self.z_u[i] / s * dw;
-                let p = (s - a_pr * dw) * (self.z_u[i] + a_du * dz);
-                compl += p * p;
-            }
+        for i in 0..self.s.len() {
+            let ds = self.ds_aff[i] + sigma * self.ds_cen[i];
+            let dz = self.dz_aff[i] + sigma * self.dz_cen[i];
+            let p = (self.s[i] + a_pr * ds) * (self.z[i] + a_du * dz);
+            compl += p * p;
         }
-        (1.0 - a_du).powi(2) * self.dual + (1.0 - a_pr).powi(2) * self.primal + compl / self.nz
+        let nz = self.s.len().max(1) as f64;
+        (1.0 - a_du).powi(2) * self.dual + (1.0 - a_pr).powi(2) * self.primal + compl / nz
     }
 
     /// σ minimising the quality function over `[σ_min, σ_max]` (bounded by `mu_lo, mu_hi`), as
@@ -961,6 +1003,8 @@ fn solve_inner(
     // needed.
     let mut jac_degenerate = false;
     let mut acceptable_count = 0;
+    // Iterations in a row taken by the soft restoration phase.
+    let mut soft_iters = 0usize;
     let status;
     // Number of bounds that carry barrier terms (fixed for the solve).
     let nz = (has_l.iter().filter(|&&h| h).count() + has_u.iter().filter(|&&h| h).count()) as f64;
@@ -975,6 +1019,7 @@ fn solve_inner(
     let (mut dw, mut dy) = (vec![0.0; nw], vec![0.0; m]);
     let (mut dzl, mut dzu) = (vec![0.0; nw], vec![0.0; nw]);
     let (mut step_aff, mut step_cen) = (vec![0.0; nw], vec![0.0; nw]);
+    let mut quality = QualityModel::default();
     let mut grad_lag = vec![0.0; nw];
     let mut jty = vec![0.0; nw];
     let mut w_trial = vec![0.0; nw];
@@ -1275,20 +1320,11 @@ fn solve_inner(
                     for i in 0..nw {
                         step_cen[i] = rhs[i] - step_aff[i];
                     }
-                    let model = QualityModel {
-                        w: &w,
-                        z_l: &z_l,
-                        z_u: &z_u,
-                        bounds: &bounds,
-                        aff: &step_aff,
-                        cen: &step_cen,
-                        avg,
-                        tau: C.tau_min.max(1.0 - err0),
-                        dual: grad_lag.iter().map(|v| v * v).sum::<f64>() / nw.max(1) as f64,
-                        primal: c.iter().map(|v| v * v).sum::<f64>() / m.max(1) as f64,
-                        nz,
-                    };
-                    model.minimise(options.sigma_min, options.sigma_max, options.mu_min, mu_max)
+                    quality.load(&w, &z_l, &z_u, &bounds, &step_aff, &step_cen, avg);
+                    quality.tau = C.tau_min.max(1.0 - err0);
+                    quality.dual = grad_lag.iter().map(|v| v * v).sum::<f64>() / nw.max(1) as f64;
+                    quality.primal = c.iter().map(|v| v * v).sum::<f64>() / m.max(1) as f64;
+                    quality.minimise(options.sigma_min, options.sigma_max, options.mu_min, mu_max)
                 }
             };
             let mu_new = (sigma * avg).clamp(options.mu_min, mu_max);
@@ -1372,7 +1408,8 @@ fn solve_inner(
         let mut alpha = alpha_max;
         let mut accepted = None;
         ls_count = 0;
-        while alpha >= alpha_min {
+        // In the soft restoration phase (below) the backtracking search is skipped.
+        while alpha >= alpha_min && soft_iters == 0 {
             ls_count += 1;
             for i in 0..nw {
                 w_trial[i] = w[i] + alpha * dw[i];
@@ -1445,6 +1482,79 @@ fn solve_inner(
                 }
             }
             alpha *= 0.5;
+        }
+        if accepted.is_none() && depth == 0 {
+            // IPOPT's soft restoration phase: before the restoration proper, the full step cut
+            // to the boundary (one length for the primal and dual variables) is taken if the
+            // filter accepts it, or if it reduces the primal-dual error of the barrier
+            // problem, `‖∇L‖₁ + ‖c‖₁ + ‖SZe − μe‖₁` (μ = 0 in free mode), by a factor 1 − 1e-4.
+            // Near an optimum, where rounding makes the barrier function's descent unreliable,
+            // this keeps Newton's method going where a line search would fail. At most
+            // `MAX_SOFT_ITERS` in a row.
+            const MAX_SOFT_ITERS: usize = 10;
+            if soft_iters < MAX_SOFT_ITERS {
+                let a_soft = alpha_max.min(alpha_du);
+                for i in 0..nw {
+                    w_trial[i] = w[i] + a_soft * dw[i];
+                }
+                ls_count += 1;
+                let trial = nlp
+                    .objective(&w_trial)
+                    .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft));
+                if let Ok(f_trial) = trial {
+                    let theta_t = norm_1(&c_trial);
+                    let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+                    let mu_pd = if probe { 0.0 } else { mu };
+                    if let Some(augment) = acceptable(theta_t, phi_t, 0.0, &filter) {
+                        accepted = Some((f_trial, augment));
+                        soft_iters = 0;
+                    } else if nlp.derivatives(&w_trial).is_ok() {
+                        // The trial point's multipliers and its primal-dual error.
+                        let e_now =
+                            primal_dual_error(&grad_lag, &c, &w, &z_l, &z_u, &bounds, mu_pd);
+                        for i in 0..m {
+                            lambda_scaled[i] = y[i] + a_soft * dy[i];
+                        }
+                        nlp.jac_t_times(&lambda_scaled, &mut jty);
+                        for i in 0..nw {
+                            dzl[i] = z_l[i] + a_soft * dzl[i];
+                            dzu[i] = z_u[i] + a_soft * dzu[i];
+                        }
+                        for i in 0..nw {
+                            grad_lag[i] = if fixed[i] {
+                                0.0
+                            } else {
+                                nlp.grad[i] + jty[i] - dzl[i] + dzu[i]
+                            };
+                        }
+                        let e_trial = primal_dual_error(
+                            &grad_lag, &c_trial, &w_trial, &dzl, &dzu, &bounds, mu_pd,
+                        );
+                        // Back to the steps (the point is taken with them below).
+                        for i in 0..nw {
+                            dzl[i] = (dzl[i] - z_l[i]) / a_soft;
+                            dzu[i] = (dzu[i] - z_u[i]) / a_soft;
+                        }
+                        log::debug!(
+                            "soft restoration step α = {a_soft:.3e}: primal-dual error {e_now:.6e} -> {e_trial:.6e}"
+                        );
+                        if e_trial <= (1.0 - 1e-4) * e_now {
+                            accepted = Some((f_trial, false));
+                            soft_iters += 1;
+                        } else if nlp.derivatives(&w).is_err() {
+                            status = Status::EvaluationError;
+                            break;
+                        }
+                    }
+                    if accepted.is_some() {
+                        alpha = a_soft;
+                        alpha_du = a_soft;
+                    }
+                }
+            }
+            if accepted.is_none() {
+                soft_iters = 0;
+            }
         }
         let Some((f_new, augment)) = accepted else {
             if depth > 0 || restorations >= MAX_RESTORATIONS {

@@ -303,17 +303,23 @@ impl Multifrontal {
     /// Inertia is unchanged (a congruence), and the threshold and null-pivot tests become
     /// independent of how the rows happen to be scaled (MUMPS and MA57 scale too).
     fn equilibrate(&mut self, values: &[f64]) {
+        // The values in the permuted order once, then sweeps over contiguous arrays.
+        self.scaled.clear();
+        self.scaled.extend(self.a_src.iter().map(|&k| values[k]));
         self.row_scale.fill(1.0);
         for _ in 0..3 {
             self.row_max.fill(0.0);
             for col in 0..self.n {
-                for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
-                    let row = self.a_row[k];
-                    let v =
-                        (values[self.a_src[k]] * self.row_scale[row] * self.row_scale[col]).abs();
+                let range = self.a_col_ptr[col]..self.a_col_ptr[col + 1];
+                let sc = self.row_scale[col];
+                // Column `col`'s own maximum in a register: its rows are all below it.
+                let mut col_max = self.row_max[col];
+                for (&row, &a) in self.a_row[range.clone()].iter().zip(&self.scaled[range]) {
+                    let v = (a * self.row_scale[row] * sc).abs();
                     self.row_max[row] = self.row_max[row].max(v);
-                    self.row_max[col] = self.row_max[col].max(v);
+                    col_max = col_max.max(v);
                 }
+                self.row_max[col] = self.row_max[col].max(col_max);
             }
             for (s, &r) in self.row_scale.iter_mut().zip(&self.row_max) {
                 if r > 0.0 && r.is_finite() {
@@ -321,12 +327,14 @@ impl Multifrontal {
                 }
             }
         }
-        self.scaled.clear();
         for col in 0..self.n {
-            for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
-                let row = self.a_row[k];
-                self.scaled
-                    .push(values[self.a_src[k]] * self.row_scale[row] * self.row_scale[col]);
+            let range = self.a_col_ptr[col]..self.a_col_ptr[col + 1];
+            let sc = self.row_scale[col];
+            for (&row, a) in self.a_row[range.clone()]
+                .iter()
+                .zip(&mut self.scaled[range])
+            {
+                *a *= self.row_scale[row] * sc;
             }
         }
     }
@@ -335,14 +343,17 @@ impl Multifrontal {
     fn factor_front(&mut self, s: usize) -> bool {
         let (begin, end) = (self.sn_begin[s], self.sn_begin[s + 1]);
         let pattern = &self.sn_pattern[self.sn_pattern_ptr[s]..self.sn_pattern_ptr[s + 1]];
-        // Rows of the front: own columns, the children's delayed pivots, then the pattern.
+        // Rows of the front: the children's delayed pivots, own columns, then the pattern. In
+        // this order every child's rows (its delayed ones, then its pattern) and every column of
+        // the matrix's own entries land at increasing positions, so all assembly writes below
+        // the diagonal of the lower-triangle storage without comparing indices.
         self.front_rows.clear();
-        self.front_rows.extend(begin..end);
         for &c in &self.children[self.child_ptr[s]..self.child_ptr[s + 1]] {
             let contribution = &self.contributions[c];
             self.front_rows
                 .extend_from_slice(&contribution.rows[..contribution.delayed]);
         }
+        self.front_rows.extend(begin..end);
         let p = self.front_rows.len();
         self.front_rows.extend_from_slice(pattern);
         let m = self.front_rows.len();
@@ -354,7 +365,11 @@ impl Multifrontal {
             .all(|&c| self.contributions[c]
                 .rows
                 .iter()
-                .all(|&r| self.front_rows.get(self.local[r]) == Some(&r))));
+                .all(|&r| self.front_rows.get(self.local[r]) == Some(&r))
+                && self.contributions[c]
+                    .rows
+                    .windows(2)
+                    .all(|w| self.local[w[0]] < self.local[w[1]])));
         // Only the lower triangle is ever read: zero just that.
         if self.front.len() < m * m {
             self.front.resize(m * m, 0.0);
@@ -362,12 +377,11 @@ impl Multifrontal {
         for j in 0..m {
             self.front[j * m + j..(j + 1) * m].fill(0.0);
         }
-        // The matrix's own entries of the columns this supernode owns.
+        // The matrix's own entries of the columns this supernode owns (rows at or below).
         for col in begin..end {
-            let j = self.local[col];
+            let column = &mut self.front[self.local[col] * m..];
             for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
-                let i = self.local[self.a_row[k]];
-                self.front[i.max(j) + i.min(j) * m] += self.scaled[k];
+                column[self.local[self.a_row[k]]] += self.scaled[k];
             }
         }
         // Extend-add the children's Schur complements.
@@ -379,10 +393,10 @@ impl Multifrontal {
             let len = contribution.rows.len();
             let mut start = 0;
             for b in 0..len {
-                let jb = self.positions[b];
-                let column = &contribution.values[start..start + len - b];
-                for (&ia, &x) in self.positions[b..].iter().zip(column) {
-                    self.front[ia.max(jb) + ia.min(jb) * m] += x;
+                let column = &mut self.front[self.positions[b] * m..];
+                let values = &contribution.values[start..start + len - b];
+                for (&ia, &x) in self.positions[b..].iter().zip(values) {
+                    column[ia] += x;
                 }
                 start += len - b;
             }
@@ -550,16 +564,22 @@ impl Multifrontal {
     /// `skip`, and the fully-summed row (in `k..p`) where it is largest.
     fn column_max(&self, m: usize, p: usize, k: usize, c: usize, skip: usize) -> (f64, usize) {
         let (mut gamma, mut arg, mut arg_val) = (0.0f64, usize::MAX, 0.0f64);
-        for i in k..m {
-            if i == c || i == skip {
-                continue;
+        let mut visit = |i: usize, v: f64| {
+            if i != skip {
+                gamma = gamma.max(v);
+                if i < p && v > arg_val {
+                    arg_val = v;
+                    arg = i;
+                }
             }
-            let v = self.at(m, i, c).abs();
-            gamma = gamma.max(v);
-            if i < p && v > arg_val {
-                arg_val = v;
-                arg = i;
-            }
+        };
+        // Above the diagonal, column c is row c of the lower storage (strided); below, it is
+        // contiguous.
+        for i in k..c {
+            visit(i, self.front[c + i * m].abs());
+        }
+        for (i, v) in self.front[c * m + c + 1..(c + 1) * m].iter().enumerate() {
+            visit(c + 1 + i, v.abs());
         }
         (gamma, arg)
     }
@@ -639,8 +659,9 @@ impl Multifrontal {
         let d = f[k + k * m];
         self.work.clear();
         self.work.extend_from_slice(&f[k + k * m..(k + 1) * m]);
-        for i in k + 1..m {
-            f[i + k * m] /= d;
+        let inv = 1.0 / d;
+        for x in &mut f[k * m + k + 1..(k + 1) * m] {
+            *x *= inv;
         }
         for j in k + 1..p {
             let wj = self.work[j - k];
@@ -648,10 +669,9 @@ impl Multifrontal {
                 continue;
             }
             let (head, tail) = f.split_at_mut(j * m);
-            let lk = &head[k * m..(k + 1) * m];
-            let col = &mut tail[..m];
-            for i in j..m {
-                col[i] -= lk[i] * wj;
+            let lk = &head[k * m + j..(k + 1) * m];
+            for (x, &l) in tail[j..m].iter_mut().zip(lk) {
+                *x -= l * wj;
             }
         }
         self.d_diag.push(d);
@@ -681,11 +701,10 @@ impl Multifrontal {
                 continue;
             }
             let (head, tail) = f.split_at_mut(j * m);
-            let l1 = &head[k * m..(k + 1) * m];
-            let l2 = &head[(k + 1) * m..(k + 2) * m];
-            let col = &mut tail[..m];
-            for i in j..m {
-                col[i] -= l1[i] * w1 + l2[i] * w2;
+            let l1 = &head[k * m + j..(k + 1) * m];
+            let l2 = &head[(k + 1) * m + j..(k + 2) * m];
+            for ((x, &a), &b) in tail[j..m].iter_mut().zip(l1).zip(l2) {
+                *x -= a * w1 + b * w2;
             }
         }
         self.d_diag.push(a);
@@ -728,18 +747,26 @@ impl Multifrontal {
         for i in 0..self.n {
             x[i] = b[self.forward[i]] * self.row_scale[i];
         }
+        // Each front's rows are gathered into a dense vector, solved with its dense columns
+        // (contiguous inner loops), and scattered back.
+        let local = &mut self.work;
         // Forward: L y = b, front by front.
         for f in &self.fronts {
             let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            local.clear();
+            local.extend(rows.iter().map(|&r| x[r]));
             for j in 0..f.npiv {
-                let yj = x[rows[j]];
+                let yj = local[j];
                 if yj == 0.0 {
                     continue;
                 }
-                let l = &self.l[f.l_start + j * f.m..f.l_start + (j + 1) * f.m];
-                for i in j + 1..f.m {
-                    x[rows[i]] -= l[i] * yj;
+                let l = &self.l[f.l_start + j * f.m + j + 1..f.l_start + (j + 1) * f.m];
+                for (xi, &li) in local[j + 1..].iter_mut().zip(l) {
+                    *xi -= li * yj;
                 }
+            }
+            for (&r, &v) in rows.iter().zip(local.iter()) {
+                x[r] = v;
             }
         }
         // D z = y.
@@ -764,13 +791,15 @@ impl Multifrontal {
         // Backward: Lᵀ x = z, fronts in reverse.
         for f in self.fronts.iter().rev() {
             let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            local.clear();
+            local.extend(rows.iter().map(|&r| x[r]));
             for j in (0..f.npiv).rev() {
-                let l = &self.l[f.l_start + j * f.m..f.l_start + (j + 1) * f.m];
-                let mut sum = 0.0;
-                for i in j + 1..f.m {
-                    sum += l[i] * x[rows[i]];
-                }
-                x[rows[j]] -= sum;
+                let l = &self.l[f.l_start + j * f.m + j + 1..f.l_start + (j + 1) * f.m];
+                let sum: f64 = l.iter().zip(&local[j + 1..]).map(|(a, b)| a * b).sum();
+                local[j] -= sum;
+            }
+            for (&r, &v) in rows[..f.npiv].iter().zip(local.iter()) {
+                x[r] = v;
             }
         }
         for i in 0..self.n {

@@ -95,10 +95,11 @@ fn inertia_and_solutions_match_dense_linear_algebra() {
 fn inertia_and_solutions(kind: Factorization) {
     let mut rng = Rng(1);
     // The pivoting factorisation's default threshold (1e-8, as IPOPT's MA27) trades a little
-    // backward error, which the solver's iterative refinement and quality increase repair, for
-    // fewer delayed pivots.
+    // backward error for fewer delayed pivots: the solver asks of a solve only a residual of
+    // 1e-10 of its right-hand side, raising the threshold when refinement does not reach it
+    // (done below too), and this is the accuracy to check.
     let tol = if kind == Factorization::Pivoting {
-        1e-12
+        1e-10
     } else {
         1e-14
     };
@@ -123,7 +124,15 @@ fn inertia_and_solutions(kind: Factorization) {
             );
             let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
             let mut x = b.clone();
-            let residual = kkt.solve(&mut x, 3);
+            let mut residual = kkt.solve(&mut x, 3);
+            // As the interior-point method does: a residual above 1e-10 of the right-hand side
+            // raises the pivot threshold, and the matrix is factored and solved again.
+            let b_max = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            while residual > 1e-10 * b_max.max(1.0) && kkt.increase_quality(1e-4) {
+                kkt.factorize(&values, &vec![0.0; n]).unwrap();
+                x.copy_from_slice(&b);
+                residual = kkt.solve(&mut x, 3);
+            }
             // Backward error with the dense matrix (an independent product), and the forward
             // error against a dense LU solve where the matrix is well conditioned.
             let xv = nalgebra::DVector::from_vec(x.clone());
