@@ -300,9 +300,7 @@ pub fn solve_robust_from(
 
 /// Solver options of a warm-started stage (the robust stage, a re-plan): the robustness
 /// options' own, or the task's with a warm start's bound push (IPOPT's 1e-2 pushes every
-/// variable on a bound, straight knees and active slacks, far into the interior) and, with a
-/// robustness term, the monotone barrier update (the adaptive one stalls at the kinks of the
-/// smoothed norms).
+/// variable on a bound, straight knees and active slacks, far into the interior).
 pub(crate) fn warm_options(
     task: &ResolvedTask,
     spec: Option<&crate::schema::Robustness>,
@@ -310,15 +308,11 @@ pub(crate) fn warm_options(
     if let Some(o) = spec.and_then(|s| s.solver.clone()) {
         return o;
     }
-    let mut o = sturdy_nlp::Options {
+    sturdy_nlp::Options {
         bound_push: 1e-6,
         bound_frac: 1e-6,
         ..task.task.solver.clone()
-    };
-    if spec.is_some() {
-        o.mu_strategy = sturdy_nlp::MuStrategy::Monotone;
     }
-    o
 }
 
 /// Solves the task with the given backend: Eq 9, or with a robustness term the pipeline it
