@@ -1491,8 +1491,10 @@ fn solve_inner(
             // Near an optimum, where rounding makes the barrier function's descent unreliable,
             // this keeps Newton's method going where a line search would fail. At most
             // `MAX_SOFT_ITERS` in a row.
+            // Only near feasibility (θ <= θ_min): far from it, the restoration proper is what
+            // reduces θ, and soft steps (which may raise θ) would undo its work.
             const MAX_SOFT_ITERS: usize = 10;
-            if soft_iters < MAX_SOFT_ITERS {
+            if soft_iters < MAX_SOFT_ITERS && theta <= theta_min {
                 let a_soft = alpha_max.min(alpha_du);
                 for i in 0..nw {
                     w_trial[i] = w[i] + a_soft * dw[i];
