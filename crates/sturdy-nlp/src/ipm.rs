@@ -422,6 +422,84 @@ fn complementarity_sum(w: &[f64], z_l: &[f64], z_u: &[f64], b: &Bounds) -> f64 {
     sum
 }
 
+/// The line search's reference point: its violation θ, barrier objective φ and directional
+/// derivative ∇φᵀd along the search direction.
+#[derive(Clone, Copy, Default)]
+struct Reference {
+    theta: f64,
+    phi: f64,
+    grad_phi_d: f64,
+}
+
+/// The filter line search's acceptance test (Sec 2.3) of a trial point with violation
+/// `theta_t` and barrier objective `phi_t`, reached with step `alpha`, against the reference
+/// point: `Some(augment the filter?)` when acceptable.
+fn filter_test(
+    theta_t: f64,
+    phi_t: f64,
+    alpha: f64,
+    filter: &[(f64, f64)],
+    r: Reference,
+    (theta_min, theta_max): (f64, f64),
+) -> Option<bool> {
+    if !phi_t.is_finite()
+        || theta_t > theta_max
+        || filter.iter().any(|&(ft, fp)| theta_t >= ft && phi_t >= fp)
+    {
+        return None;
+    }
+    let switching = r.grad_phi_d < 0.0
+        && alpha * (-r.grad_phi_d).powf(C.s_phi) > C.delta * r.theta.powf(C.s_theta);
+    if r.theta <= theta_min && switching {
+        (phi_t <= r.phi + C.eta_phi * alpha * r.grad_phi_d).then_some(false)
+    } else {
+        (theta_t <= (1.0 - C.gamma_theta) * r.theta || phi_t <= r.phi - C.gamma_phi * r.theta)
+            .then_some(true)
+    }
+}
+
+/// IPOPT's watchdog (Chamberlain et al.'s non-monotone technique): after
+/// `WATCHDOG_TRIGGER` line searches in a row that had to shorten the step, the full step is
+/// taken without the acceptance test for up to `WATCHDOG_TRIALS` iterations; if none of them
+/// reaches a point acceptable against the point where the watchdog started, the iterate goes
+/// back there and a normal line search follows along that point's direction.
+struct Watchdog {
+    active: bool,
+    trials: usize,
+    mu: f64,
+    reference: Reference,
+    alpha_max: f64,
+    alpha_du: f64,
+    w: Vec<f64>,
+    c: Vec<f64>,
+    y: Vec<f64>,
+    z_l: Vec<f64>,
+    z_u: Vec<f64>,
+    dw: Vec<f64>,
+    dy: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+}
+
+const WATCHDOG_TRIGGER: usize = 10;
+const WATCHDOG_TRIALS: usize = 3;
+
+/// `∇φ_μ(w)ᵀ d`: the barrier objective's slope along `d`.
+fn barrier_slope(grad: &[f64], w: &[f64], d: &[f64], b: &Bounds, mu: f64) -> f64 {
+    let mut slope = 0.0;
+    for i in 0..w.len() {
+        let mut g = grad[i];
+        if b.has_lower[i] {
+            g -= mu / (w[i] - b.lower[i]);
+        }
+        if b.has_upper[i] {
+            g += mu / (b.upper[i] - w[i]);
+        }
+        slope += g * d[i];
+    }
+    slope
+}
+
 /// The primal-dual error of the barrier problem, `‖∇L‖₁ + ‖c‖₁ + ‖SZe − μe‖₁` (IPOPT's
 /// `primal_dual_system_error`, which the soft restoration phase reduces).
 fn primal_dual_error(
@@ -1005,6 +1083,25 @@ fn solve_inner(
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.
     let mut soft_iters = 0usize;
+    // Line searches in a row that shortened the step, and the watchdog they trigger.
+    let mut shortened = 0usize;
+    let mut watchdog = Watchdog {
+        active: false,
+        trials: 0,
+        mu: 0.0,
+        reference: Reference::default(),
+        alpha_max: 0.0,
+        alpha_du: 0.0,
+        w: Vec::with_capacity(nw),
+        c: Vec::with_capacity(m),
+        y: Vec::with_capacity(m),
+        z_l: Vec::with_capacity(nw),
+        z_u: Vec::with_capacity(nw),
+        dw: Vec::with_capacity(nw),
+        dy: Vec::with_capacity(m),
+        dzl: Vec::with_capacity(nw),
+        dzu: Vec::with_capacity(nw),
+    };
     let status;
     // Number of bounds that carry barrier terms (fixed for the solve).
     let nz = (has_l.iter().filter(|&&h| h).count() + has_u.iter().filter(|&&h| h).count()) as f64;
@@ -1362,22 +1459,119 @@ fn solve_inner(
         dw.copy_from_slice(&rhs[..nw]);
         dy.copy_from_slice(&rhs[nw..]);
         multiplier_steps(&w, &dw, &z_l, &z_u, &bounds, mu, &mut dzl, &mut dzu);
-        let alpha_max = primal_fraction_to_boundary(&w, &dw, &bounds, tau);
         alpha_du = fraction_to_boundary(&z_l, &dzl, tau).min(fraction_to_boundary(&z_u, &dzu, tau));
-        // Filter line search (Sec 2.3).
-        let phi = barrier(f, &w, &bounds, mu);
-        let theta = norm_1(&c);
-        let mut grad_phi_d = 0.0;
-        for i in 0..nw {
-            let mut g = nlp.grad[i];
-            if has_l[i] {
-                g -= mu / slack_l(i, &w);
-            }
-            if has_u[i] {
-                g += mu / slack_u(i, &w);
-            }
-            grad_phi_d += g * dw[i];
+        let mut alpha_max = primal_fraction_to_boundary(&w, &dw, &bounds, tau);
+        let mut accepted = None;
+        let mut alpha = alpha_max;
+        ls_count = 0;
+        // The watchdog (see [`Watchdog`]): its trials take the full step; a failed watchdog
+        // returns to where it started, with that point's direction (the factorisation at hand
+        // is then not of that point: no second-order correction or soft step follows).
+        let mut reverted = false;
+        let mut watchdog_step = false;
+        if watchdog.active && watchdog.mu != mu {
+            watchdog.active = false;
+            shortened = 0;
         }
+        let current = Reference {
+            theta: norm_1(&c),
+            phi: barrier(f, &w, &bounds, mu),
+            grad_phi_d: barrier_slope(&nlp.grad, &w, &dw, &bounds, mu),
+        };
+        if !watchdog.active && shortened >= WATCHDOG_TRIGGER && soft_iters == 0 && depth == 0 {
+            log::debug!("watchdog started at iteration {iter}");
+            watchdog.active = true;
+            watchdog.trials = 0;
+            watchdog.mu = mu;
+            watchdog.reference = current;
+            watchdog.alpha_max = alpha_max;
+            watchdog.alpha_du = alpha_du;
+            for (dst, src) in [
+                (&mut watchdog.w, &w),
+                (&mut watchdog.c, &c),
+                (&mut watchdog.y, &y),
+                (&mut watchdog.z_l, &z_l),
+                (&mut watchdog.z_u, &z_u),
+                (&mut watchdog.dw, &dw),
+                (&mut watchdog.dy, &dy),
+                (&mut watchdog.dzl, &dzl),
+                (&mut watchdog.dzu, &dzu),
+            ] {
+                dst.clear();
+                dst.extend_from_slice(src);
+            }
+        }
+        if watchdog.active {
+            ls_count = 1;
+            for i in 0..nw {
+                w_trial[i] = w[i] + alpha_max * dw[i];
+            }
+            let trial = nlp
+                .objective(&w_trial)
+                .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft));
+            let verdict = trial.ok().map(|f_trial| {
+                let theta_t = norm_1(&c_trial);
+                let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+                let test = filter_test(
+                    theta_t,
+                    phi_t,
+                    watchdog.alpha_max,
+                    &filter,
+                    watchdog.reference,
+                    (theta_min, theta_max),
+                );
+                (f_trial, test)
+            });
+            match verdict {
+                Some((f_trial, Some(augment))) => {
+                    log::debug!("watchdog: success at iteration {iter}");
+                    accepted = Some((f_trial, augment));
+                    watchdog.active = false;
+                    shortened = 0;
+                }
+                Some((f_trial, None)) if watchdog.trials < WATCHDOG_TRIALS => {
+                    accepted = Some((f_trial, false));
+                    watchdog.trials += 1;
+                    watchdog_step = true;
+                }
+                _ => {
+                    log::debug!(
+                        "watchdog: back to its start after {} trials",
+                        watchdog.trials
+                    );
+                    watchdog.active = false;
+                    shortened = 0;
+                    reverted = true;
+                    w.copy_from_slice(&watchdog.w);
+                    c.copy_from_slice(&watchdog.c);
+                    y.copy_from_slice(&watchdog.y);
+                    z_l.copy_from_slice(&watchdog.z_l);
+                    z_u.copy_from_slice(&watchdog.z_u);
+                    dw.copy_from_slice(&watchdog.dw);
+                    dy.copy_from_slice(&watchdog.dy);
+                    dzl.copy_from_slice(&watchdog.dzl);
+                    dzu.copy_from_slice(&watchdog.dzu);
+                    alpha_max = watchdog.alpha_max;
+                    alpha_du = watchdog.alpha_du;
+                    alpha = alpha_max;
+                    if nlp.derivatives(&w).is_err() {
+                        status = Status::EvaluationError;
+                        break;
+                    }
+                }
+            }
+        }
+        // Filter line search (Sec 2.3), from the current point (or the watchdog's start).
+        let reference = if reverted {
+            watchdog.reference
+        } else {
+            current
+        };
+        let Reference {
+            theta,
+            phi,
+            grad_phi_d,
+        } = reference;
         let alpha_min = if grad_phi_d < 0.0 {
             C.gamma_alpha
                 * C.gamma_theta
@@ -1386,30 +1580,18 @@ fn solve_inner(
         } else {
             C.gamma_alpha * C.gamma_theta
         };
-        // The acceptance test of a trial point with violation θ_t and barrier objective φ_t,
-        // reached with step α along dw: Some(augment the filter?) when acceptable.
-        let acceptable =
-            |theta_t: f64, phi_t: f64, alpha: f64, filter: &[(f64, f64)]| -> Option<bool> {
-                if !phi_t.is_finite()
-                    || theta_t > theta_max
-                    || filter.iter().any(|&(ft, fp)| theta_t >= ft && phi_t >= fp)
-                {
-                    return None;
-                }
-                let switching = grad_phi_d < 0.0
-                    && alpha * (-grad_phi_d).powf(C.s_phi) > C.delta * theta.powf(C.s_theta);
-                if theta <= theta_min && switching {
-                    (phi_t <= phi + C.eta_phi * alpha * grad_phi_d).then_some(false)
-                } else {
-                    (theta_t <= (1.0 - C.gamma_theta) * theta || phi_t <= phi - C.gamma_phi * theta)
-                        .then_some(true)
-                }
-            };
-        let mut alpha = alpha_max;
-        let mut accepted = None;
-        ls_count = 0;
+        let acceptable = |theta_t: f64, phi_t: f64, alpha: f64, filter: &[(f64, f64)]| {
+            filter_test(
+                theta_t,
+                phi_t,
+                alpha,
+                filter,
+                reference,
+                (theta_min, theta_max),
+            )
+        };
         // In the soft restoration phase (below) the backtracking search is skipped.
-        while alpha >= alpha_min && soft_iters == 0 {
+        while accepted.is_none() && alpha >= alpha_min && soft_iters == 0 {
             ls_count += 1;
             for i in 0..nw {
                 w_trial[i] = w[i] + alpha * dw[i];
@@ -1431,7 +1613,7 @@ fn solve_inner(
                 // Second-order correction (Sec 2.4) after a rejected full step that did not
                 // reduce the violation: re-solve with the constraints' curvature folded into the
                 // right-hand side, c_soc = α c(w) + c(w + α d), up to four times.
-                if ls_count == 1 && theta_t >= theta {
+                if ls_count == 1 && theta_t >= theta && !reverted {
                     for i in 0..m {
                         c_soc[i] = alpha * c[i] + c_trial[i];
                     }
@@ -1483,7 +1665,7 @@ fn solve_inner(
             }
             alpha *= 0.5;
         }
-        if accepted.is_none() && depth == 0 {
+        if accepted.is_none() && depth == 0 && !reverted {
             // IPOPT's soft restoration phase: before the restoration proper, the full step cut
             // to the boundary (one length for the primal and dual variables) is taken if the
             // filter accepts it, or if it reduces the primal-dual error of the barrier
@@ -1639,6 +1821,9 @@ fn solve_inner(
         };
         if augment {
             filter.push(((1.0 - C.gamma_theta) * theta, phi - C.gamma_phi * theta));
+        }
+        if !watchdog_step {
+            shortened = if alpha < alpha_max { shortened + 1 } else { 0 };
         }
         alpha_pr = alpha;
         w.copy_from_slice(&w_trial);
