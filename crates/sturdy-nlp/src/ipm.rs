@@ -470,6 +470,7 @@ struct Watchdog {
     reference: Reference,
     alpha_max: f64,
     alpha_du: f64,
+    f: f64,
     w: Vec<f64>,
     c: Vec<f64>,
     y: Vec<f64>,
@@ -1092,6 +1093,7 @@ fn solve_inner(
         reference: Reference::default(),
         alpha_max: 0.0,
         alpha_du: 0.0,
+        f: 0.0,
         w: Vec::with_capacity(nw),
         c: Vec::with_capacity(m),
         y: Vec::with_capacity(m),
@@ -1166,6 +1168,26 @@ fn solve_inner(
         let s_c = ((norm_1(&z_l) + norm_1(&z_u)) / nz.max(1.0)).max(C.s_max) / C.s_max;
         let inf_du = norm_inf(&grad_lag);
         let inf_pr = norm_inf(&c);
+        if !(inf_du.is_finite() && inf_pr.is_finite()) {
+            // A watchdog trial, taken without the acceptance test, may land where the
+            // derivatives or multipliers overflow: back to where the watchdog started.
+            if watchdog.active {
+                log::debug!("watchdog: non-finite optimality error, back to its start");
+                watchdog.active = false;
+                shortened = 0;
+                f = watchdog.f;
+                w.copy_from_slice(&watchdog.w);
+                c.copy_from_slice(&watchdog.c);
+                y.copy_from_slice(&watchdog.y);
+                z_l.copy_from_slice(&watchdog.z_l);
+                z_u.copy_from_slice(&watchdog.z_u);
+                if nlp.derivatives(&w).is_ok() {
+                    continue;
+                }
+            }
+            status = Status::EvaluationError;
+            break;
+        }
         let err0 = (inf_du / s_d).max(inf_pr).max(compl(0.0, &w) / s_c);
         if options.print_level >= 5 {
             let dnorm = if iter == 0 { 0.0 } else { norm_inf(&dw) };
@@ -1486,6 +1508,7 @@ fn solve_inner(
             watchdog.reference = current;
             watchdog.alpha_max = alpha_max;
             watchdog.alpha_du = alpha_du;
+            watchdog.f = f;
             for (dst, src) in [
                 (&mut watchdog.w, &w),
                 (&mut watchdog.c, &c),
