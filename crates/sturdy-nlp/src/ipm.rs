@@ -482,6 +482,25 @@ struct Watchdog {
     dzu: Vec<f64>,
 }
 
+impl Watchdog {
+    /// Puts the iterate back where the watchdog started.
+    fn restore_point(
+        &self,
+        w: &mut [f64],
+        c: &mut [f64],
+        y: &mut [f64],
+        z_l: &mut [f64],
+        z_u: &mut [f64],
+    ) -> f64 {
+        w.copy_from_slice(&self.w);
+        c.copy_from_slice(&self.c);
+        y.copy_from_slice(&self.y);
+        z_l.copy_from_slice(&self.z_l);
+        z_u.copy_from_slice(&self.z_u);
+        self.f
+    }
+}
+
 const WATCHDOG_TRIGGER: usize = 10;
 const WATCHDOG_TRIALS: usize = 3;
 
@@ -1118,6 +1137,7 @@ fn solve_inner(
     let (mut dw, mut dy) = (vec![0.0; nw], vec![0.0; m]);
     let (mut dzl, mut dzu) = (vec![0.0; nw], vec![0.0; nw]);
     let (mut step_aff, mut step_cen) = (vec![0.0; nw], vec![0.0; nw]);
+    let (mut z_l_trial, mut z_u_trial) = (vec![0.0; nw], vec![0.0; nw]);
     let mut quality = QualityModel::default();
     let mut grad_lag = vec![0.0; nw];
     let mut jty = vec![0.0; nw];
@@ -1175,12 +1195,7 @@ fn solve_inner(
                 log::debug!("watchdog: non-finite optimality error, back to its start");
                 watchdog.active = false;
                 shortened = 0;
-                f = watchdog.f;
-                w.copy_from_slice(&watchdog.w);
-                c.copy_from_slice(&watchdog.c);
-                y.copy_from_slice(&watchdog.y);
-                z_l.copy_from_slice(&watchdog.z_l);
-                z_u.copy_from_slice(&watchdog.z_u);
+                f = watchdog.restore_point(&mut w, &mut c, &mut y, &mut z_l, &mut z_u);
                 if nlp.derivatives(&w).is_ok() {
                     continue;
                 }
@@ -1565,11 +1580,8 @@ fn solve_inner(
                     watchdog.active = false;
                     shortened = 0;
                     reverted = true;
-                    w.copy_from_slice(&watchdog.w);
-                    c.copy_from_slice(&watchdog.c);
-                    y.copy_from_slice(&watchdog.y);
-                    z_l.copy_from_slice(&watchdog.z_l);
-                    z_u.copy_from_slice(&watchdog.z_u);
+                    // (f is taken from the accepted trial point below.)
+                    watchdog.restore_point(&mut w, &mut c, &mut y, &mut z_l, &mut z_u);
                     dw.copy_from_slice(&watchdog.dw);
                     dy.copy_from_slice(&watchdog.dy);
                     dzl.copy_from_slice(&watchdog.dzl);
@@ -1724,24 +1736,17 @@ fn solve_inner(
                         }
                         nlp.jac_t_times(&lambda_scaled, &mut jty);
                         for i in 0..nw {
-                            dzl[i] = z_l[i] + a_soft * dzl[i];
-                            dzu[i] = z_u[i] + a_soft * dzu[i];
-                        }
-                        for i in 0..nw {
+                            z_l_trial[i] = z_l[i] + a_soft * dzl[i];
+                            z_u_trial[i] = z_u[i] + a_soft * dzu[i];
                             grad_lag[i] = if fixed[i] {
                                 0.0
                             } else {
-                                nlp.grad[i] + jty[i] - dzl[i] + dzu[i]
+                                nlp.grad[i] + jty[i] - z_l_trial[i] + z_u_trial[i]
                             };
                         }
                         let e_trial = primal_dual_error(
-                            &grad_lag, &c_trial, &w_trial, &dzl, &dzu, &bounds, mu_pd,
+                            &grad_lag, &c_trial, &w_trial, &z_l_trial, &z_u_trial, &bounds, mu_pd,
                         );
-                        // Back to the steps (the point is taken with them below).
-                        for i in 0..nw {
-                            dzl[i] = (dzl[i] - z_l[i]) / a_soft;
-                            dzu[i] = (dzu[i] - z_u[i]) / a_soft;
-                        }
                         log::debug!(
                             "soft restoration step α = {a_soft:.3e}: primal-dual error {e_now:.6e} -> {e_trial:.6e}"
                         );
