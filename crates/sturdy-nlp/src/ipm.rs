@@ -271,6 +271,9 @@ impl Feasibility for Nlp<'_> {
     fn residual(&mut self, w: &[f64], c: &mut [f64]) -> Result<(), EvalError> {
         Nlp::residual(self, w, c)
     }
+    fn objective(&mut self, w: &[f64]) -> Result<f64, EvalError> {
+        Nlp::objective(self, w)
+    }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         let mut p = self.jac_pattern.clone();
         p.extend(
@@ -317,13 +320,25 @@ enum Restored {
     Failed,
 }
 
+/// Where the main iteration stands when it calls the restoration phase: what a restoration
+/// iterate must achieve to end it.
+struct MainProblemState<'a> {
+    /// The main filter, with the entry of the point where the restoration starts.
+    filter: &'a [(f64, f64)],
+    /// The main barrier parameter.
+    mu: f64,
+    bounds: &'a Bounds<'a>,
+}
+
 /// Runs the restoration phase from `w` (see [`crate::restoration`]).
-fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored {
+fn restore(nlp: &mut Nlp<'_>, w: &[f64], main: &MainProblemState, options: &Options) -> Restored {
     let nw = w.len();
+    let mu = main.mu;
     let Ok(mut r) = Restoration::new(nlp, w, mu) else {
         return Restored::Failed;
     };
     let theta_r = r.theta_start();
+    let m = r.num_constraints();
     let inner = Options {
         mu_init: r.mu(),
         mu_strategy: MuStrategy::Monotone,
@@ -331,14 +346,33 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
         ..options.clone()
     };
     log::debug!("restoration phase from θ = {theta_r:.3e}");
-    // Stop as soon as the violation (Σ p + n, tight once the restoration's constraints hold)
-    // is reduced well below θ_R; the caller checks it against the filter.
-    let m = r.num_constraints();
-    let mut enough = |it: &Iterate| {
-        let pn: f64 = it.x[nw..nw + 2 * m].iter().sum();
-        !(it.iter > 0 && it.inf_pr <= 1e-9 * theta_r.max(1.0) && pn <= 0.9 * theta_r)
+    // IPOPT's exit test (RestoConvergenceCheck): from the second iteration on, the restoration
+    // ends at the first iterate that reduces the main problem's violation (max norm) to
+    // κ_resto = 0.9 of where it started (or to the tolerance) and is acceptable to the main
+    // filter, the restoration start's entry among it, and (our addition) with less violation
+    // in the 1-norm too. Run to its own optimum instead, the
+    // restoration can end at a stationary point of its proximity-weighted penalty that is
+    // still infeasible, on a feasible problem, and report it so.
+    let last = r.last_point();
+    let inf_pr_max = (0.9 * r.inf_pr_start()).max(options.tol.min(1e-4));
+    let acceptable_to_main = |it: &Iterate| -> bool {
+        if it.iter == 0 {
+            return false;
+        }
+        let p = last.borrow();
+        if p.w.len() != nw || p.w[..] != it.x[..nw] || norm_inf(&p.c) > inf_pr_max {
+            return false;
+        }
+        let (theta, phi) = (norm_1(&p.c), barrier(p.f, &p.w, main.bounds, mu));
+        // Also less violation in the filter's 1-norm: the max norm alone let a restoration
+        // on a re-plan return with the 1-norm doubled (the filter took it for its lower
+        // barrier value).
+        theta <= (1.0 - C.gamma_theta) * theta_r
+            && phi.is_finite()
+            && !main.filter.iter().any(|&(ft, fp)| theta >= ft && phi >= fp)
     };
-    let sol = solve_inner(&mut r, &inner, None, Some(&mut enough), 1);
+    let mut keep_going = |it: &Iterate| !acceptable_to_main(it);
+    let sol = solve_inner(&mut r, &inner, None, Some(&mut keep_going), 1);
     let w_new = sol.x[..nw].to_vec();
     let mut c = vec![0.0; m];
     if nlp.residual(&w_new, &mut c).is_err() {
@@ -355,7 +389,10 @@ fn restore(nlp: &mut Nlp<'_>, w: &[f64], mu: f64, options: &Options) -> Restored
     // stopped early for having reduced it enough) at a point that still violates the
     // constraints (IPOPT's constr_viol_tol, 1e-4) is a point of local infeasibility, as
     // IPOPT decides, even if it reduced the violation from where it started.
-    if converged && norm_inf(&c) > 1e-4 {
+    if sol.status == Status::UserStop {
+        // Stopped by the exit test above: acceptable to the main filter.
+        Restored::Point(w_new, sol.iterations)
+    } else if converged && norm_inf(&c) > 1e-4 {
         Restored::Infeasible
     } else if theta_new <= (1.0 - C.gamma_theta) * theta_r || theta_new <= options.tol {
         Restored::Point(w_new, sol.iterations)
@@ -1782,7 +1819,12 @@ fn solve_inner(
                 max_iter: options.max_iter.saturating_sub(iter).max(1),
                 ..options.clone()
             };
-            match restore(&mut nlp, &w, mu, &budget) {
+            let main = MainProblemState {
+                filter: &filter,
+                mu,
+                bounds: &bounds,
+            };
+            match restore(&mut nlp, &w, &main, &budget) {
                 Restored::Point(w_new, inner_iterations) => {
                     iter += inner_iterations;
                     w.copy_from_slice(&w_new);

@@ -8,6 +8,9 @@
 //! the constraint violation, and the main iteration goes on from there, or is a stationary point
 //! of the violation that is still infeasible: the problem is locally infeasible.
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use crate::problem::{EvalError, Problem};
 
 /// What the restoration problem needs of the (scaled) main problem.
@@ -20,6 +23,8 @@ pub(crate) trait Feasibility {
     fn w_bounds(&self) -> (&[f64], &[f64]);
     /// `c(w)`.
     fn residual(&mut self, w: &[f64], c: &mut [f64]) -> Result<(), EvalError>;
+    /// The objective `f(w)`.
+    fn objective(&mut self, w: &[f64]) -> Result<f64, EvalError>;
     /// The pattern of `∂c/∂w` (rows, columns in `w`).
     fn jacobian_pattern(&self) -> Vec<(usize, usize)>;
     /// Its values at `w`.
@@ -37,6 +42,19 @@ pub(crate) trait Feasibility {
 
 const RHO: f64 = 1000.0;
 
+/// The main problem at the last point where the restoration evaluated its constraints: what
+/// the caller needs to decide whether that point may end the restoration (acceptable to the
+/// main problem's filter), without evaluating the main problem again.
+#[derive(Default)]
+pub(crate) struct LastPoint {
+    /// `w` (the restoration variables' first block).
+    pub w: Vec<f64>,
+    /// `c(w)`.
+    pub c: Vec<f64>,
+    /// `f(w)`, NaN where it could not be evaluated.
+    pub f: f64,
+}
+
 /// The restoration problem over `v = (w, p, n)`.
 pub(crate) struct Restoration<'a, F: Feasibility> {
     pub inner: &'a mut F,
@@ -48,6 +66,7 @@ pub(crate) struct Restoration<'a, F: Feasibility> {
     c: Vec<f64>,
     n_jac_w: usize,
     n_hess_w: usize,
+    last: Rc<RefCell<LastPoint>>,
 }
 
 impl<'a, F: Feasibility> Restoration<'a, F> {
@@ -72,12 +91,24 @@ impl<'a, F: Feasibility> Restoration<'a, F> {
             inner,
             n_jac_w,
             n_hess_w,
+            last: Rc::default(),
         })
     }
 
     /// The barrier parameter to start the restoration with.
     pub fn mu(&self) -> f64 {
         self.mu_r
+    }
+
+    /// The main problem at the last point where the constraints were evaluated; shared, so that
+    /// an iteration callback can read it while the restoration is being solved.
+    pub fn last_point(&self) -> Rc<RefCell<LastPoint>> {
+        Rc::clone(&self.last)
+    }
+
+    /// `‖c(w)‖_∞` at the restoration's starting point.
+    pub fn inf_pr_start(&self) -> f64 {
+        self.c_r.iter().fold(0.0f64, |a, v| a.max(v.abs()))
     }
 
     /// `‖c(w)‖₁` at the restoration's starting point.
@@ -136,6 +167,13 @@ impl<F: Feasibility> Problem for Restoration<'_, F> {
         for i in 0..m {
             g[i] = self.c[i] - x[nw + i] + x[nw + m + i];
         }
+        let f = self.inner.objective(&x[..nw]).unwrap_or(f64::NAN);
+        let mut last = self.last.borrow_mut();
+        last.w.clear();
+        last.w.extend_from_slice(&x[..nw]);
+        last.c.clear();
+        last.c.extend_from_slice(&self.c);
+        last.f = f;
         Ok(())
     }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
