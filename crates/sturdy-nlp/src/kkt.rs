@@ -117,9 +117,11 @@ pub struct KktSolver {
     slot_of_entry: Vec<usize>,
     values: Vec<f64>,
     engine: Engine,
-    /// Scratch for iterative refinement: the right-hand side and the residual.
+    /// Scratch for iterative refinement: the right-hand side, the residual and the last
+    /// solution before a correction.
     rhs_copy: Vec<f64>,
     residual: Vec<f64>,
+    previous: Vec<f64>,
     factored: bool,
 }
 
@@ -225,6 +227,7 @@ impl KktSolver {
             values: vec![0.0; nnz],
             rhs_copy: vec![0.0; n],
             residual: vec![0.0; n],
+            previous: vec![0.0; n],
             factored: false,
         })
     }
@@ -377,26 +380,33 @@ impl KktSolver {
         b.copy_from_slice(rhs);
         self.solve_once(rhs);
         let mut residual = std::mem::take(&mut self.residual);
+        let mut previous = std::mem::take(&mut self.previous);
         let mut norm = f64::INFINITY;
         // Good enough once the residual is 1e-10 of the right-hand side (IPOPT's
         // `residual_ratio_max`): each further step costs a solve.
         let target = 1e-10 * b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        for _ in 0..=refinements {
+        for step in 0..=refinements {
             self.multiply(rhs, &mut residual);
             for (r, bi) in residual.iter_mut().zip(&b) {
                 *r = bi - *r;
             }
             let new_norm = residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-            if new_norm >= norm || new_norm <= target {
-                norm = norm.min(new_norm);
+            if new_norm >= norm {
+                // The last correction made it worse (a nearly singular matrix): undo it.
+                rhs.copy_from_slice(&previous);
                 break;
             }
             norm = new_norm;
+            if new_norm <= target || step == refinements {
+                break;
+            }
+            previous.copy_from_slice(rhs);
             self.solve_once(&mut residual);
             for (x, d) in rhs.iter_mut().zip(&residual) {
                 *x += d;
             }
         }
+        self.previous = previous;
         self.residual = residual;
         self.rhs_copy = b;
         norm
