@@ -23,12 +23,17 @@
 #![allow(clippy::needless_range_loop)]
 
 mod backend;
+mod barrier;
+mod constants;
 mod ipm;
 mod kkt;
+mod line_search;
+mod mu_oracle;
 mod multifrontal;
 mod options;
 mod problem;
 mod restoration;
+mod scaled;
 
 pub use backend::{solve_with_backend, Backend};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};

@@ -7,11 +7,19 @@
 //! (Eq 30) with ρ = 1000, ζ = √μ and D_R = diag(min(1, 1/|w_R|)). Its solution either reduces
 //! the constraint violation, and the main iteration goes on from there, or is a stationary point
 //! of the violation that is still infeasible: the problem is locally infeasible.
+//!
+//! Below the problem is its driver, [`restore`]: how the main iteration runs it and what it
+//! makes of the result.
 
 use std::cell::RefCell;
 use std::rc::Rc;
 
+use crate::barrier::{barrier, norm_1, norm_inf, Bounds};
+use crate::constants::C;
+use crate::ipm::{solve_inner, Iterate, Status};
+use crate::options::{MuStrategy, Options};
 use crate::problem::{EvalError, Problem};
+use crate::scaled::Nlp;
 
 /// What the restoration problem needs of the (scaled) main problem.
 pub(crate) trait Feasibility {
@@ -216,5 +224,190 @@ impl<F: Feasibility> Problem for Restoration<'_, F> {
             values[k + j] = sigma * self.zeta * self.d_r[j] * self.d_r[j];
         }
         Ok(())
+    }
+}
+
+// The restoration driver: how the main iteration runs the restoration problem above (in
+// passes, each re-centred at the point the previous one reached) and what it makes of the
+// result.
+
+pub(crate) enum Restored {
+    /// A less infeasible point, and the restoration's iterations.
+    Point(Vec<f64>, usize),
+    /// The restoration converged to a point that is still infeasible.
+    Infeasible,
+    /// The restoration could not finish.
+    Failed,
+}
+
+/// Where the main iteration stands when it calls the restoration phase: what a restoration
+/// iterate must achieve to end it.
+pub(crate) struct MainProblemState<'a> {
+    /// The main filter, with the entry of the point where the restoration starts.
+    pub(crate) filter: &'a [(f64, f64)],
+    /// The main barrier parameter.
+    pub(crate) mu: f64,
+    pub(crate) bounds: &'a Bounds<'a>,
+    /// Whether the restoration may end at its first iterate acceptable to the main filter;
+    /// otherwise it goes on until its own constraints hold tightly (see [`restore`]).
+    pub(crate) early_exit: bool,
+}
+
+/// Restoration passes from re-centred proximity terms before a verdict (see [`restore`]).
+const MAX_RESTORATION_PASSES: usize = 5;
+
+/// How one pass of the restoration ended.
+enum Pass {
+    /// Stopped by the exit test at a point acceptable to the main problem.
+    Exit,
+    /// Solved the restoration problem to optimality.
+    Converged,
+    /// Anything else (iteration limit, evaluation errors, a failed line search).
+    Other,
+}
+
+/// Runs the restoration phase from `w`: the problem of [`Restoration`] above, in passes.
+///
+/// The restoration problem's optimum balances the violation against the proximity term
+/// ζ/2 ‖D_R (w − w_R)‖², so a restoration that converges far from w_R at a point that is
+/// still infeasible may be held back by the proximity term rather than sitting at a
+/// stationary point of the violation (a re-plan of the walking task was declared infeasible
+/// so, its violation cut from 0.36 to 8e-4, a problem IPOPT solves). Such a pass is followed
+/// by another one centred at the point it reached (a proximal-point iteration); local
+/// infeasibility is the verdict only for a pass that converges without reducing the
+/// violation of its own start by κ_resto = 0.9.
+pub(crate) fn restore(
+    nlp: &mut Nlp<'_>,
+    w: &[f64],
+    main: &MainProblemState,
+    options: &Options,
+) -> Restored {
+    let m = nlp.m;
+    let mut c = vec![0.0; m];
+    if nlp.residual(w, &mut c).is_err() {
+        return Restored::Failed;
+    }
+    let theta_first = norm_1(&c);
+    let mut start = w.to_vec();
+    let mut iterations = 0;
+    for _ in 0..MAX_RESTORATION_PASSES {
+        let budget = Options {
+            max_iter: options.max_iter.saturating_sub(iterations).max(1),
+            ..options.clone()
+        };
+        let (w_new, pass, theta_r, inner_iterations) =
+            match restoration_pass(nlp, &start, main, &budget) {
+                Some(r) => r,
+                None => return Restored::Failed,
+            };
+        iterations += inner_iterations;
+        if nlp.residual(&w_new, &mut c).is_err() {
+            return Restored::Failed;
+        }
+        let theta_new = norm_1(&c);
+        match pass {
+            Pass::Exit => return Restored::Point(w_new, iterations),
+            // Infeasible where IPOPT's constr_viol_tol (1e-4) is not met, unless the proximity
+            // term may have held it back.
+            Pass::Converged if norm_inf(&c) > 1e-4 => {
+                if theta_new > 0.9 * theta_r {
+                    return Restored::Infeasible;
+                }
+                start = w_new;
+                continue;
+            }
+            _ => {}
+        }
+        // Converged within 1e-4 or stopped otherwise: progress if the violation went down.
+        return if theta_new <= (1.0 - C.gamma_theta) * theta_first || theta_new <= options.tol {
+            Restored::Point(w_new, iterations)
+        } else {
+            // Without reducing a violation that was already within 1e-4: the point is
+            // feasible enough, the line search failed for another reason (stagnation near an
+            // optimum); not a proof of infeasibility.
+            Restored::Failed
+        };
+    }
+    Restored::Failed
+}
+
+/// One restoration solve from `w`, the proximity term centred there: the point reached, how
+/// the pass ended, the violation (1-norm) at `w` and the iterations. `None` if the
+/// restoration problem cannot be set up at `w`.
+fn restoration_pass(
+    nlp: &mut Nlp<'_>,
+    w: &[f64],
+    main: &MainProblemState,
+    options: &Options,
+) -> Option<(Vec<f64>, Pass, f64, usize)> {
+    let nw = w.len();
+    let mu = main.mu;
+    let mut r = Restoration::new(nlp, w, mu).ok()?;
+    let theta_r = r.theta_start();
+    let m = r.num_constraints();
+    let inner = Options {
+        mu_init: r.mu(),
+        mu_strategy: MuStrategy::Monotone,
+        print_level: 0,
+        ..options.clone()
+    };
+    log::debug!("restoration phase from θ = {theta_r:.3e}");
+    // IPOPT's exit test (RestoConvergenceCheck): from the second iteration on, the restoration
+    // ends at the first iterate that reduces the main problem's violation (max norm) to
+    // κ_resto = 0.9 of where it started (or to the tolerance) and is acceptable to the main
+    // filter, the restoration start's entry among it; our addition: with less violation in
+    // the 1-norm too (the max norm alone let a restoration on a re-plan return with the
+    // 1-norm doubled, the filter taking it for its lower barrier value).
+    let last = r.last_point();
+    let inf_pr_max = (0.9 * r.inf_pr_start()).max(options.tol.min(1e-4));
+    let acceptable_to_main = |it: &Iterate| -> bool {
+        if it.iter == 0 {
+            return false;
+        }
+        let p = last.borrow();
+        if p.w.len() != nw || p.w[..] != it.x[..nw] || norm_inf(&p.c) > inf_pr_max {
+            return false;
+        }
+        let (theta, phi) = (norm_1(&p.c), barrier(p.f, &p.w, main.bounds, mu));
+        theta <= (1.0 - C.gamma_theta) * theta_r
+            && phi.is_finite()
+            && !main.filter.iter().any(|&(ft, fp)| theta >= ft && phi >= fp)
+    };
+    // Once early exits have not helped (see `EARLY_EXIT_RESTORATIONS`), the restoration goes
+    // on until its own constraints hold to 1e-9 of θ_R and Σ (p + n) is below 0.9 θ_R: the
+    // main phase then restarts from a point that is feasible to that precision, which breaks
+    // a cycle of restorations more often than a first acceptable point does.
+    let tight = |it: &Iterate| {
+        let pn: f64 = it.x[nw..nw + 2 * m].iter().sum();
+        it.iter > 0 && it.inf_pr <= 1e-9 * theta_r.max(1.0) && pn <= 0.9 * theta_r
+    };
+    let mut keep_going = |it: &Iterate| {
+        if main.early_exit {
+            !acceptable_to_main(it)
+        } else {
+            !tight(it)
+        }
+    };
+    let sol = solve_inner(&mut r, &inner, None, Some(&mut keep_going), 1);
+    log::debug!(
+        "restoration: {:?} after {} iterations",
+        sol.status,
+        sol.iterations
+    );
+    let pass = match sol.status {
+        Status::UserStop => Pass::Exit,
+        Status::Optimal | Status::Acceptable => Pass::Converged,
+        _ => Pass::Other,
+    };
+    Some((sol.x[..nw].to_vec(), pass, theta_r, sol.iterations))
+}
+
+/// The status when no acceptable step exists and the restoration phase cannot help: as
+/// IPOPT, a current point that already meets `acceptable_tol` is returned as `Acceptable`.
+pub(crate) fn failed_restoration(err: f64, options: &Options) -> Status {
+    if err <= options.acceptable_tol {
+        Status::Acceptable
+    } else {
+        Status::RestorationFailed
     }
 }
