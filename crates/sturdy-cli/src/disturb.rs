@@ -169,12 +169,15 @@ pub fn run(args: Args) -> Result<bool, String> {
     let replanned = reject(&task, &reference, &push, strategy, Backend::default())
         .map_err(|e| e.to_string())?;
     let rejection = &replanned.rejection;
+    let suf = if rejection.rho.is_empty() {
+        "no SUF (no metric at the last iterate)".to_string()
+    } else {
+        let mean = rejection.rho.iter().sum::<f64>() / rejection.rho.len() as f64;
+        format!("mean SUF after the push {mean:.2} N")
+    };
     println!(
-        "push of {:.1} N: re-plan {:?} after {} iterations; mean SUF after the push {:.2} N",
-        magnitude,
-        replanned.outcome.status,
-        rejection.stage.iterations,
-        rejection.rho.iter().sum::<f64>() / rejection.rho.len() as f64
+        "push of {:.1} N: re-plan {:?} after {} iterations; {suf}",
+        magnitude, replanned.outcome.status, rejection.stage.iterations,
     );
     // The re-planned trajectory as a result of its own (knots from the IoD), and the summary.
     let result = ResultFile::new(&replanned.task, &replanned.outcome);

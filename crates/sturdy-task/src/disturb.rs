@@ -210,21 +210,34 @@ pub fn reject(
     let guess = guess_from(&sub, reference, push.knot)?;
     let options = warm_options(&sub, sub.task.robustness.as_ref());
     let (status, trajectory, stage) = solve_stage(&sub, &guess, "replan", &options, backend);
-    let metric = robustness_metric(&sub, &trajectory)?;
-    let rejection = Rejection {
+    let mut rejection = Rejection {
         push: push.clone(),
         strategy,
         stage: stage.clone(),
-        rho: metric.iter().map(|m| m.rho).collect(),
+        rho: Vec::new(),
         t: sub.times.clone(),
     };
+    // The metric of a failed re-plan's last iterate (which may violate the dynamics) is only
+    // informative, and its cone programs may fail there: that must not end a bisection.
+    let metric = match robustness_metric(&sub, &trajectory) {
+        Ok(metric) => Some(metric),
+        Err(e) if !rejection.rejected() => {
+            log::warn!("no metric for the failed re-plan's last iterate: {e}");
+            None
+        }
+        Err(e) => return Err(e),
+    };
+    rejection.rho = metric
+        .iter()
+        .flat_map(|m| m.iter().map(|k| k.rho))
+        .collect();
     Ok(Replanned {
         task: sub,
         outcome: Outcome {
             status,
             trajectory,
             stages: vec![stage],
-            metric: Some(metric),
+            metric,
         },
         rejection,
     })
