@@ -277,6 +277,52 @@ pub fn transcribe(
 /// component across the line between the two (taken in the body frame: feet are assumed to
 /// keep their yaw within 45° of the model's). Every stance point is still checked in full
 /// by the verifier.
+/// Removes the final knot's second height row of a planar body that stands on two points
+/// from a knot at rest to a final knot at rest, because the other rows imply it: the rows would
+/// be linearly dependent, the Jacobian rank-deficient, and the solvers crawl (stand_shift:
+/// IPOPT 171 iterations `Acceptable` with the row, 140 `Optimal` without).
+///
+/// Why it is implied: with both points at height 0 at every knot, the body's pitch θ (in a
+/// planar model a sum of coordinates, so linear in q) is 0 at knots 0..N-1. Under the
+/// trapezoidal rule each q defect gives θ_{k+1} − θ_k = h_k/2 (ω_k + ω_{k+1}) for the body's
+/// pitch rate ω, a linear function of v. So ω alternates in sign from knot to knot, and
+/// ω_0 = 0 (at rest) makes ω_{N−1} = 0. With ω_N = 0 (at rest) the last defect then gives
+/// θ_N = 0: the second point's height at N follows from the first's. This needs the plain
+/// trapezoidal q defect and zero velocities at both ends. A re-plan fixes the first knot's
+/// velocities but not to zero, so it is not covered. Neither is 3D, where the body's
+/// orientation is not linear in q.
+fn drop_implied_final_heights(
+    task: &ResolvedTask,
+    body_of: &[Option<usize>],
+    height_knots: &mut [Vec<usize>],
+) {
+    let n = task.times.len();
+    let applies = task.force_dim() == 2
+        && task.task.scheme == Scheme::Trapezoidal
+        && task.task.initial.at_rest
+        && task.task.final_.at_rest
+        && task.replan.is_none();
+    if !applies || n < 2 {
+        return;
+    }
+    let in_stance_throughout = |c: usize| (0..n).all(|k| task.schedule.in_stance(c, k));
+    let mut seen: Vec<Option<usize>> = Vec::new();
+    for &body in body_of {
+        if seen.contains(&body) {
+            continue;
+        }
+        seen.push(body);
+        // The body's first two points are the ones whose heights are pinned.
+        let points: Vec<usize> = (0..body_of.len())
+            .filter(|&c| body_of[c] == body)
+            .take(2)
+            .collect();
+        if points.len() == 2 && points.iter().all(|&c| in_stance_throughout(c)) {
+            height_knots[points[1]].retain(|&k| k != n - 1);
+        }
+    }
+}
+
 /// Which contact rows [`contact_terms`] imposed: the knots where each point's height is pinned,
 /// and the held (contact, axes) with their intervals' first knots.
 struct ContactSelection {
@@ -348,6 +394,7 @@ fn contact_terms(
             }
         }
     }
+    drop_implied_final_heights(task, &body_of, &mut height_knots);
     for c in 0..task.contacts.len() {
         let height = height_term(tr, task, c, q, "height");
         tr.add_constraints(
