@@ -9,8 +9,8 @@ use crate::barrier::{barrier, barrier_slope, complementarity_sum, norm_1, norm_i
 use crate::constants::C;
 use crate::kkt::{Inertia, KktSolver};
 use crate::line_search::{
-    filter_test, fraction_to_boundary, primal_fraction_to_boundary, Reference, Watchdog,
-    WATCHDOG_TRIALS, WATCHDOG_TRIGGER,
+    filter_test, fraction_to_boundary, primal_fraction_to_boundary, Reference, TrialPoint,
+    Watchdog, WATCHDOG_TRIALS, WATCHDOG_TRIGGER,
 };
 use crate::mu_oracle::QualityModel;
 use crate::options::{MuGlobalization, MuOracle, MuStrategy, Options};
@@ -574,8 +574,10 @@ pub(crate) fn solve_inner(
     let mut quality = QualityModel::default();
     let mut grad_lag = vec![0.0; nw];
     let mut jty = vec![0.0; nw];
-    let mut w_trial = vec![0.0; nw];
-    let mut c_trial = vec![0.0; m];
+    let mut trial = TrialPoint {
+        w: vec![0.0; nw],
+        c: vec![0.0; m],
+    };
     // Per-iteration buffers, allocated once.
     let mut lambda_scaled = vec![0.0; m];
     let mut rhs_top = vec![0.0; nw];
@@ -874,11 +876,11 @@ pub(crate) fn solve_inner(
                     let a_du = fraction_to_boundary(&z_l, &dzl, 1.0)
                         .min(fraction_to_boundary(&z_u, &dzu, 1.0));
                     for i in 0..nw {
-                        w_trial[i] = w[i] + a_pr * step_aff[i];
+                        trial.w[i] = w[i] + a_pr * step_aff[i];
                         dzl[i] = z_l[i] + a_du * dzl[i];
                         dzu[i] = z_u[i] + a_du * dzu[i];
                     }
-                    let mu_aff = complementarity_sum(&w_trial, &dzl, &dzu, &bounds) / nz;
+                    let mu_aff = complementarity_sum(&trial.w, &dzl, &dzu, &bounds) / nz;
                     (mu_aff / avg).powi(3).min(options.sigma_max)
                 }
                 MuOracle::QualityFunction => {
@@ -974,15 +976,8 @@ pub(crate) fn solve_inner(
         }
         if watchdog.active {
             ls_count = 1;
-            for i in 0..nw {
-                w_trial[i] = w[i] + alpha_max * dw[i];
-            }
-            let trial = nlp
-                .objective(&w_trial)
-                .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft));
-            let verdict = trial.ok().map(|f_trial| {
-                let theta_t = norm_1(&c_trial);
-                let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+            let evaluated = trial.evaluate(&mut nlp, &w, &dw, alpha_max, &bounds, mu);
+            let verdict = evaluated.ok().map(|(f_trial, theta_t, phi_t)| {
                 let test = filter_test(
                     theta_t,
                     phi_t,
@@ -1061,15 +1056,9 @@ pub(crate) fn solve_inner(
         // In the soft restoration phase (below) the backtracking search is skipped.
         while accepted.is_none() && alpha >= alpha_min && soft_iters == 0 {
             ls_count += 1;
-            for i in 0..nw {
-                w_trial[i] = w[i] + alpha * dw[i];
-            }
-            let trial = nlp
-                .objective(&w_trial)
-                .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft));
-            if let Ok(f_trial) = trial {
-                let theta_t = norm_1(&c_trial);
-                let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+            if let Ok((f_trial, theta_t, phi_t)) =
+                trial.evaluate(&mut nlp, &w, &dw, alpha, &bounds, mu)
+            {
                 log::trace!(
                     "  trial α = {alpha:.3e}: θ {theta:.6e} -> {theta_t:.6e}, φ {phi:.10e} -> {phi_t:.10e} (∇φᵀd = {grad_phi_d:.3e}, filter of {})",
                     filter.len()
@@ -1083,7 +1072,7 @@ pub(crate) fn solve_inner(
                 // right-hand side, c_soc = α c(w) + c(w + α d), up to four times.
                 if ls_count == 1 && theta_t >= theta && !reverted {
                     for i in 0..m {
-                        c_soc[i] = alpha * c[i] + c_trial[i];
+                        c_soc[i] = alpha * c[i] + trial.c[i];
                     }
                     let mut theta_old = theta_t;
                     for _ in 0..4 {
@@ -1095,17 +1084,11 @@ pub(crate) fn solve_inner(
                         kkt.solve(&mut rhs, options.max_refinement_steps);
                         linalg_time += t.elapsed().as_secs_f64();
                         let alpha_soc = primal_fraction_to_boundary(&w, &rhs[..nw], &bounds, tau);
-                        for i in 0..nw {
-                            w_trial[i] = w[i] + alpha_soc * rhs[i];
-                        }
-                        let Ok(f_soc) = nlp
-                            .objective(&w_trial)
-                            .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft))
+                        let Ok((f_soc, theta_soc, phi_soc)) =
+                            trial.evaluate(&mut nlp, &w, &rhs[..nw], alpha_soc, &bounds, mu)
                         else {
                             break;
                         };
-                        let theta_soc = norm_1(&c_trial);
-                        let phi_soc = barrier(f_soc, &w_trial, &bounds, mu);
                         if let Some(augment) = acceptable(theta_soc, phi_soc, alpha, &filter) {
                             // The corrected step replaces the Newton step.
                             dw.copy_from_slice(&rhs[..nw]);
@@ -1123,7 +1106,7 @@ pub(crate) fn solve_inner(
                         }
                         theta_old = theta_soc;
                         for i in 0..m {
-                            c_soc[i] = alpha_soc * c_soc[i] + c_trial[i];
+                            c_soc[i] = alpha_soc * c_soc[i] + trial.c[i];
                         }
                     }
                     if accepted.is_some() {
@@ -1146,21 +1129,15 @@ pub(crate) fn solve_inner(
             const MAX_SOFT_ITERS: usize = 10;
             if soft_iters < MAX_SOFT_ITERS && theta <= theta_min {
                 let a_soft = alpha_max.min(alpha_du);
-                for i in 0..nw {
-                    w_trial[i] = w[i] + a_soft * dw[i];
-                }
                 ls_count += 1;
-                let trial = nlp
-                    .objective(&w_trial)
-                    .and_then(|ft| nlp.residual(&w_trial, &mut c_trial).map(|_| ft));
-                if let Ok(f_trial) = trial {
-                    let theta_t = norm_1(&c_trial);
-                    let phi_t = barrier(f_trial, &w_trial, &bounds, mu);
+                if let Ok((f_trial, theta_t, phi_t)) =
+                    trial.evaluate(&mut nlp, &w, &dw, a_soft, &bounds, mu)
+                {
                     let mu_pd = if probe { 0.0 } else { mu };
                     if let Some(augment) = acceptable(theta_t, phi_t, 0.0, &filter) {
                         accepted = Some((f_trial, augment));
                         soft_iters = 0;
-                    } else if nlp.derivatives(&w_trial).is_ok() {
+                    } else if nlp.derivatives(&trial.w).is_ok() {
                         // The trial point's multipliers and its primal-dual error.
                         let e_now =
                             primal_dual_error(&grad_lag, &c, &w, &z_l, &z_u, &bounds, mu_pd);
@@ -1178,7 +1155,7 @@ pub(crate) fn solve_inner(
                             };
                         }
                         let e_trial = primal_dual_error(
-                            &grad_lag, &c_trial, &w_trial, &z_l_trial, &z_u_trial, &bounds, mu_pd,
+                            &grad_lag, &trial.c, &trial.w, &z_l_trial, &z_u_trial, &bounds, mu_pd,
                         );
                         log::debug!(
                             "soft restoration step α = {a_soft:.3e}: primal-dual error {e_now:.6e} -> {e_trial:.6e}"
@@ -1293,8 +1270,8 @@ pub(crate) fn solve_inner(
             shortened = if alpha < alpha_max { shortened + 1 } else { 0 };
         }
         alpha_pr = alpha;
-        w.copy_from_slice(&w_trial);
-        c.copy_from_slice(&c_trial);
+        w.copy_from_slice(&trial.w);
+        c.copy_from_slice(&trial.c);
         f = f_new;
         for i in 0..m {
             y[i] += alpha_pr * dy[i];

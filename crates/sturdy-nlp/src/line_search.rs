@@ -2,8 +2,10 @@
 //! the filter's acceptance test of a trial point, IPOPT's watchdog, and the fraction-to-the-
 //! boundary rule (Eq 15) that bounds the step lengths.
 
-use crate::barrier::Bounds;
+use crate::barrier::{barrier, norm_1, Bounds};
 use crate::constants::C;
+use crate::problem::EvalError;
+use crate::scaled::Nlp;
 
 /// The line search's reference point: its violation θ, barrier objective φ and directional
 /// derivative ∇φᵀd along the search direction.
@@ -111,4 +113,32 @@ pub(crate) fn fraction_to_boundary(v: &[f64], dv: &[f64], tau: f64) -> f64 {
         }
     }
     alpha
+}
+
+/// A trial point of the line search (or of a correction, the watchdog or the soft restoration
+/// step): `w + α d` and its constraint values, in buffers reused from iteration to iteration.
+pub(crate) struct TrialPoint {
+    pub(crate) w: Vec<f64>,
+    pub(crate) c: Vec<f64>,
+}
+
+impl TrialPoint {
+    /// Sets the point to `w + α d` and evaluates it: its objective, violation θ (1-norm) and
+    /// barrier objective φ_μ, or the error of an evaluation.
+    pub(crate) fn evaluate(
+        &mut self,
+        nlp: &mut Nlp<'_>,
+        w: &[f64],
+        d: &[f64],
+        alpha: f64,
+        bounds: &Bounds,
+        mu: f64,
+    ) -> Result<(f64, f64, f64), EvalError> {
+        for ((t, &wi), &di) in self.w.iter_mut().zip(w).zip(d) {
+            *t = wi + alpha * di;
+        }
+        let f = nlp.objective(&self.w)?;
+        nlp.residual(&self.w, &mut self.c)?;
+        Ok((f, norm_1(&self.c), barrier(f, &self.w, bounds, mu)))
+    }
 }
