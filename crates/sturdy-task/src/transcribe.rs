@@ -268,15 +268,6 @@ pub fn transcribe(
     (tr, blocks)
 }
 
-/// The contact kinematics rows, without the redundant ones: several stance points on one rigid
-/// body (a heel and a toe on a foot) would otherwise give linearly dependent rows (the toe's
-/// height and hold follow from the heel's and the foot's pitch), which make the constraint
-/// Jacobian rank-deficient. Per body and knot, with the body's stance points in task order:
-/// planar, the heights of the first two and the x of the first are constrained; in 3D, the
-/// heights of the first three, the x and y of the first and, for a second point, the horizontal
-/// component across the line between the two (taken in the body frame: feet are assumed to
-/// keep their yaw within 45° of the model's). Every stance point is still checked in full
-/// by the verifier.
 /// Removes the final knot's second height row of a planar body that stands on two points
 /// from a knot at rest to a final knot at rest, because the other rows imply it: the rows would
 /// be linearly dependent, the Jacobian rank-deficient, and the solvers crawl (stand_shift:
@@ -330,6 +321,16 @@ struct ContactSelection {
     holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>>,
 }
 
+/// The contact kinematics rows, without the redundant ones: several stance points on one rigid
+/// body (a heel and a toe on a foot) would otherwise give linearly dependent rows (the toe's
+/// height and hold follow from the heel's and the foot's pitch), which make the constraint
+/// Jacobian rank-deficient. Per body and knot, with the body's stance points in task order:
+/// planar, the heights of the first two and the x of the first are constrained; in 3D, the
+/// heights of the first three, the x and y of the first and, for a second point, the horizontal
+/// component across the line between the two (taken in the body frame: feet are assumed to
+/// keep their yaw within 45° of the model's). Rows that the others imply at the final knot go
+/// too ([`drop_implied_final_heights`]). Every stance point is still checked in full by the
+/// verifier.
 fn contact_terms(
     tr: &mut Transcription,
     task: &ResolvedTask,
