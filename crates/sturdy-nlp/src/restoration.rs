@@ -282,15 +282,12 @@ pub(crate) fn restore(
     main: &MainProblemState,
     options: &Options,
 ) -> Restored {
-    let m = nlp.m;
-    let mut c = vec![0.0; m];
-    if nlp.residual(w, &mut c).is_err() {
-        return Restored::Failed;
-    }
-    let theta_first = norm_1(&c);
+    let mut c = vec![0.0; nlp.m];
     let mut start = w.to_vec();
     let mut iterations = 0;
-    for _ in 0..MAX_RESTORATION_PASSES {
+    // The violation where the first pass started (each pass reports its own).
+    let mut theta_first = f64::NAN;
+    for pass_index in 0..MAX_RESTORATION_PASSES {
         let budget = Options {
             max_iter: options.max_iter.saturating_sub(iterations).max(1),
             ..options.clone()
@@ -301,6 +298,9 @@ pub(crate) fn restore(
                 None => return Restored::Failed,
             };
         iterations += inner_iterations;
+        if pass_index == 0 {
+            theta_first = theta_r;
+        }
         if nlp.residual(&w_new, &mut c).is_err() {
             return Restored::Failed;
         }

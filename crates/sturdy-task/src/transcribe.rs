@@ -285,6 +285,7 @@ pub fn transcribe(
 fn drop_implied_final_heights(
     task: &ResolvedTask,
     body_of: &[Option<usize>],
+    bodies: &[Option<usize>],
     height_knots: &mut [Vec<usize>],
 ) {
     let n = task.times.len();
@@ -297,12 +298,7 @@ fn drop_implied_final_heights(
         return;
     }
     let in_stance_throughout = |c: usize| (0..n).all(|k| task.schedule.in_stance(c, k));
-    let mut seen: Vec<Option<usize>> = Vec::new();
-    for &body in body_of {
-        if seen.contains(&body) {
-            continue;
-        }
-        seen.push(body);
+    for &body in bodies {
         // The body's first two points are the ones whose heights are pinned.
         let points: Vec<usize> = (0..body_of.len())
             .filter(|&c| body_of[c] == body)
@@ -395,7 +391,7 @@ fn contact_terms(
             }
         }
     }
-    drop_implied_final_heights(task, &body_of, &mut height_knots);
+    drop_implied_final_heights(task, &body_of, &bodies, &mut height_knots);
     for c in 0..task.contacts.len() {
         let height = height_term(tr, task, c, q, "height");
         tr.add_constraints(
