@@ -560,28 +560,37 @@ impl Multifrontal {
         self.front[i.max(j) + i.min(j) * m]
     }
 
-    /// Largest |entry| of active column `c` (rows `k..m`) off the diagonal, excluding row
-    /// `skip`, and the fully-summed row (in `k..p`) where it is largest.
+    /// Largest |entry| of active column `c` (rows `k..m`, `c < p`) off the diagonal, excluding
+    /// row `skip`, and the fully-summed row (in `k..p`) where it is largest.
     fn column_max(&self, m: usize, p: usize, k: usize, c: usize, skip: usize) -> (f64, usize) {
+        debug_assert!(c < p);
         let (mut gamma, mut arg, mut arg_val) = (0.0f64, usize::MAX, 0.0f64);
         let mut visit = |i: usize, v: f64| {
             if i != skip {
                 gamma = gamma.max(v);
-                if i < p && v > arg_val {
+                if v > arg_val {
                     arg_val = v;
                     arg = i;
                 }
             }
         };
         // Above the diagonal, column c is row c of the lower storage (strided); below, it is
-        // contiguous.
+        // contiguous. Rows from p on are no 2x2 partners: their maximum alone is wanted, in a
+        // loop that vectorises (the pivot tests are a large part of the factorisation).
         for i in k..c {
             visit(i, self.front[c + i * m].abs());
         }
-        for (i, v) in self.front[c * m + c + 1..(c + 1) * m].iter().enumerate() {
+        let column = &self.front[c * m..(c + 1) * m];
+        for (i, v) in column[c + 1..p].iter().enumerate() {
             visit(c + 1 + i, v.abs());
         }
-        (gamma, arg)
+        let rest = &column[p..];
+        let rest_max = if (p..m).contains(&skip) {
+            max_abs(&rest[..skip - p]).max(max_abs(&rest[skip - p + 1..]))
+        } else {
+            max_abs(rest)
+        };
+        (gamma.max(rest_max), arg)
     }
 
     /// Whether fully-summed column `c` gives an acceptable pivot at step `k`: a 1x1 pivot with
@@ -915,6 +924,20 @@ fn saddle_point_order(
         inverse[old] = new;
     }
     Ok((forward, inverse))
+}
+
+/// Largest |x_i| (0 for none; NaNs ignored, as `f64::max` does), eight lanes at a time.
+fn max_abs(x: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 8];
+    let chunks = x.chunks_exact(8);
+    let tail = chunks.remainder();
+    for chunk in chunks {
+        for (lane, v) in lanes.iter_mut().zip(chunk) {
+            *lane = lane.max(v.abs());
+        }
+    }
+    let tail_max = tail.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    lanes.iter().fold(tail_max, |a, &v| a.max(v))
 }
 
 /// Whether a diagonal entry (or a 2x2 block's determinant) can be a pivot: finite and not zero.
