@@ -563,14 +563,31 @@ impl Multifrontal {
     /// Largest |entry| of active column `c` (rows `k..m`, `c < p`) off the diagonal, excluding
     /// row `skip`, and the fully-summed row (in `k..p`) where it is largest.
     fn column_max(&self, m: usize, p: usize, k: usize, c: usize, skip: usize) -> (f64, usize) {
+        let (gamma, arg, _) = self.column_max_parts(m, p, k, c, skip);
+        (gamma, arg)
+    }
+
+    /// [`Multifrontal::column_max`], and also the column's largest |entry| without the row
+    /// it returns (what the 2x2 test needs next).
+    fn column_max_parts(
+        &self,
+        m: usize,
+        p: usize,
+        k: usize,
+        c: usize,
+        skip: usize,
+    ) -> (f64, usize, f64) {
         debug_assert!(c < p);
-        let (mut gamma, mut arg, mut arg_val) = (0.0f64, usize::MAX, 0.0f64);
+        // The largest and second largest fully-summed entries (the largest's row is `arg`).
+        let (mut arg, mut arg_val, mut second) = (usize::MAX, 0.0f64, 0.0f64);
         let mut visit = |i: usize, v: f64| {
             if i != skip {
-                gamma = gamma.max(v);
                 if v > arg_val {
+                    second = arg_val;
                     arg_val = v;
                     arg = i;
+                } else {
+                    second = second.max(v);
                 }
             }
         };
@@ -590,7 +607,7 @@ impl Multifrontal {
         } else {
             max_abs(rest)
         };
-        (gamma.max(rest_max), arg)
+        (arg_val.max(rest_max), arg, second.max(rest_max))
     }
 
     /// Whether fully-summed column `c` gives an acceptable pivot at step `k`: a 1x1 pivot with
@@ -598,7 +615,7 @@ impl Multifrontal {
     /// that passes Duff and Reid's test `|P⁻¹| (γ_c, γ_r)ᵀ <= (1/u, 1/u)ᵀ`.
     fn test_pivot(&self, m: usize, p: usize, k: usize, c: usize, u: f64) -> Option<Pivot> {
         let d = self.at(m, c, c);
-        let (gamma, r) = self.column_max(m, p, k, c, usize::MAX);
+        let (gamma, r, gc) = self.column_max_parts(m, p, k, c, usize::MAX);
         if is_pivot(d) && d.abs() >= u * gamma {
             return Some(Pivot::One(c));
         }
@@ -610,7 +627,6 @@ impl Multifrontal {
         if !is_pivot(det) {
             return None;
         }
-        let gc = self.column_max(m, p, k, c, r).0;
         let gr = self.column_max(m, p, k, r, c).0;
         ((e.abs() * gc + b.abs() * gr) * u <= det.abs()
             && (b.abs() * gc + a.abs() * gr) * u <= det.abs())
