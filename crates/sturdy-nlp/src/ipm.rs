@@ -674,7 +674,8 @@ pub(crate) fn solve_inner(
         }
         if err0 <= options.acceptable_tol {
             acceptable_count += 1;
-            if acceptable_count >= options.acceptable_iter {
+            // 0 turns the test off, as in IPOPT.
+            if options.acceptable_iter > 0 && acceptable_count >= options.acceptable_iter {
                 status = Status::Acceptable;
                 break;
             }

@@ -11,7 +11,8 @@ pub struct Options {
     /// "Acceptable" tolerance: reached for `acceptable_iter` iterations in a row, the solve
     /// stops with [`crate::Status::Acceptable`].
     pub acceptable_tol: f64,
-    /// Consecutive acceptable iterations needed.
+    /// Consecutive acceptable iterations needed; 0 turns the acceptable stop off (IPOPT's
+    /// meaning).
     pub acceptable_iter: usize,
     /// Iteration limit.
     pub max_iter: usize,
