@@ -40,7 +40,8 @@ struct FrontFactor {
     m: usize,
     /// Pivots eliminated here.
     npiv: usize,
-    /// Start of the `m x npiv` column-major `L` block in `l`.
+    /// Start of the front's `L` columns in `l`: column `j` holds rows `j + 1..m` (the unit
+    /// diagonal and the rows above it are not stored), at [`column_offset`]`(m, j)`.
     l_start: usize,
     /// Start of the front's pivots in `d_diag` and `d_off`.
     d_start: usize,
@@ -246,8 +247,8 @@ impl Multifrontal {
         })
     }
 
-    /// Entries of the factor `L` (below the diagonal blocks included) of the last
-    /// factorisation, or of the symbolic estimate before one.
+    /// Entries of the factor `L` stored by the last factorisation (those below its unit
+    /// diagonal, in the fronts' pivot columns), or the symbolic estimate before one.
     pub(crate) fn factor_nnz(&self) -> usize {
         if self.l.is_empty() {
             (0..self.fronts.len())
@@ -416,7 +417,8 @@ impl Multifrontal {
         };
         self.rows.extend_from_slice(&self.front_rows);
         for j in 0..npiv {
-            self.l.extend_from_slice(&self.front[j * m..(j + 1) * m]);
+            self.l
+                .extend_from_slice(&self.front[j * m + j + 1..(j + 1) * m]);
         }
         let len = m - npiv;
         let mut contribution = std::mem::take(&mut self.contributions[s]);
@@ -785,7 +787,8 @@ impl Multifrontal {
                 if yj == 0.0 {
                     continue;
                 }
-                let l = &self.l[f.l_start + j * f.m + j + 1..f.l_start + (j + 1) * f.m];
+                let start = f.l_start + column_offset(f.m, j);
+                let l = &self.l[start..start + f.m - j - 1];
                 for (xi, &li) in local[j + 1..].iter_mut().zip(l) {
                     *xi -= li * yj;
                 }
@@ -819,7 +822,8 @@ impl Multifrontal {
             local.clear();
             local.extend(rows.iter().map(|&r| x[r]));
             for j in (0..f.npiv).rev() {
-                let l = &self.l[f.l_start + j * f.m + j + 1..f.l_start + (j + 1) * f.m];
+                let start = f.l_start + column_offset(f.m, j);
+                let l = &self.l[start..start + f.m - j - 1];
                 let sum: f64 = l.iter().zip(&local[j + 1..]).map(|(a, b)| a * b).sum();
                 local[j] -= sum;
             }
@@ -940,6 +944,12 @@ fn saddle_point_order(
         inverse[old] = new;
     }
     Ok((forward, inverse))
+}
+
+/// Where column `j` of a front's `L` starts in its packed storage: columns `0..j` hold
+/// `m − 1, m − 2, ...` entries.
+fn column_offset(m: usize, j: usize) -> usize {
+    j * (m - 1) - j * j.saturating_sub(1) / 2
 }
 
 /// Largest |x_i| (0 for none; NaNs ignored, as `f64::max` does), eight lanes at a time.
