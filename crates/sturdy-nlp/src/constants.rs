@@ -18,10 +18,6 @@ pub(crate) struct Constants {
     pub(crate) eta_phi: f64,
     pub(crate) gamma_alpha: f64,
     pub(crate) s_max: f64,
-    /// δ_c's factor per iteration at the final μ (see `ipm.rs`; not in the paper).
-    pub(crate) delta_c_tail_decrease: f64,
-    /// δ_c's floor there.
-    pub(crate) delta_c_tail_min: f64,
 }
 
 pub(crate) const C: Constants = Constants {
@@ -38,6 +34,4 @@ pub(crate) const C: Constants = Constants {
     eta_phi: 1e-4,
     gamma_alpha: 0.05,
     s_max: 100.0,
-    delta_c_tail_decrease: 0.1,
-    delta_c_tail_min: 1e-15,
 };

@@ -533,8 +533,6 @@ pub(crate) fn solve_inner(
     // the step from it is garbage; δ_c = 1e-8 μ^¼ costs nothing measurable where it is not
     // needed.
     let mut jac_degenerate = false;
-    // δ_c's factor in the tail (see the inertia correction below).
-    let mut delta_c_tail = 1.0f64;
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.
     let mut soft_iters = 0usize;
@@ -797,23 +795,7 @@ pub(crate) fn solve_inner(
         };
         // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
         // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
-        //
-        // Not in IPOPT: once μ is at its final value, δ_c falls tenfold per iteration to a
-        // floor. A constant δ_c holds the step back along the Jacobian's weak directions (a
-        // direction of singular value σ gains a factor δ_c / (σ² + δ_c) per iteration): on
-        // stand_shift, whose rows are nearly dependent in alternating-sign modes across the
-        // knots (singular values 1e-13 to 1e-9), the tail then crawls for 70 iterations with
-        // full steps. Below about 1e-16 the factorisation loses those directions to rounding
-        // (thousands of delayed pivots, poor steps), hence the floor.
-        if jac_degenerate && mu <= options.tol / 10.0 {
-            delta_c_tail = (delta_c_tail * C.delta_c_tail_decrease).max(f64::MIN_POSITIVE);
-        } else {
-            delta_c_tail = 1.0;
-        }
-        let delta_c_ipopt = 1e-8 * mu.powf(0.25);
-        let delta_c_bar = (delta_c_ipopt * delta_c_tail)
-            .max(C.delta_c_tail_min)
-            .min(delta_c_ipopt);
+        let delta_c_bar = 1e-8 * mu.powf(0.25);
         let mut delta_w = 0.0f64;
         let mut delta_c = if jac_degenerate { delta_c_bar } else { 0.0 };
         let mut factored = false;
