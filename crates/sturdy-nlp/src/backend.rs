@@ -140,6 +140,7 @@ mod ripopt_backend {
             status,
             objective: r.objective,
             constraint_violation: violation.max(0.0),
+            dual_infeasibility: f64::NAN,
             iterations: r.iterations,
             restorations: 0,
             lambda: r.constraint_multipliers,

@@ -104,6 +104,9 @@ pub struct Solution {
     pub objective: f64,
     /// Constraint violation `max |g - clamp(g, g_L, g_U)|` (unscaled).
     pub constraint_violation: f64,
+    /// Dual infeasibility `‖∇f + Jᵀλ − z_L + z_U‖_∞` (unscaled) at the last iterate whose
+    /// optimality error was measured; NaN where it was not.
+    pub dual_infeasibility: f64,
     /// Iterations done.
     pub iterations: usize,
     /// Restoration phases entered.
@@ -125,6 +128,44 @@ pub struct Stats {
     pub factorizations: usize,
     /// Second-order corrections accepted by the line search.
     pub second_order_corrections: usize,
+}
+
+/// The parts of the optimality error, each `[scaled, unscaled]` as in IPOPT's final summary:
+/// scaled is what the termination tests see (the scaled problem, the dual infeasibility divided
+/// by s_d and the complementarity by s_c); unscaled is the original problem's, without them.
+/// Large multipliers make s_d large, and the scaled test then passes with an unscaled dual
+/// infeasibility far above `tol`: compare solvers on the unscaled figures.
+#[derive(Clone, Copy)]
+struct FinalErrors {
+    dual: [f64; 2],
+    primal: [f64; 2],
+    complementarity: [f64; 2],
+    overall: [f64; 2],
+}
+
+impl Default for FinalErrors {
+    fn default() -> Self {
+        FinalErrors {
+            dual: [f64::NAN; 2],
+            primal: [f64::NAN; 2],
+            complementarity: [f64::NAN; 2],
+            overall: [f64::NAN; 2],
+        }
+    }
+}
+
+impl FinalErrors {
+    fn log(&self) {
+        log::info!("                         (scaled)   (unscaled)");
+        for (name, [a, b]) in [
+            ("dual infeasibility ", self.dual),
+            ("constraint violation", self.primal),
+            ("complementarity    ", self.complementarity),
+            ("overall NLP error  ", self.overall),
+        ] {
+            log::info!("{name}   {a:10.3e}   {b:10.3e}");
+        }
+    }
 }
 
 /// The primal-dual error of the barrier problem, `‖∇L‖₁ + ‖c‖₁ + ‖SZe − μe‖₁` (IPOPT's
@@ -316,6 +357,7 @@ pub(crate) fn solve_inner(
         z_u: vec![0.0; n],
         objective: f64::NAN,
         constraint_violation: f64::NAN,
+        dual_infeasibility: f64::NAN,
         iterations: 0,
         restorations: 0,
         stats: Stats::default(),
@@ -573,6 +615,19 @@ pub(crate) fn solve_inner(
     let (mut z_l_trial, mut z_u_trial) = (vec![0.0; nw], vec![0.0; nw]);
     let mut quality = QualityModel::default();
     let mut grad_lag = vec![0.0; nw];
+    // From the scaled problem's dual infeasibility to the original's: the Lagrangian is scaled
+    // by the objective's factor, a slack by its row's.
+    let unscale_du: Vec<f64> = (0..nw)
+        .map(|i| {
+            if i < n {
+                1.0 / nlp.obj_scale
+            } else {
+                nlp.con_scale[nlp.row_of_slack[i - n]] / nlp.obj_scale
+            }
+        })
+        .collect();
+    // The optimality error's parts at the last iterate where they were measured.
+    let mut last_errors = FinalErrors::default();
     let mut jty = vec![0.0; nw];
     let mut trial = TrialPoint {
         w: vec![0.0; nw],
@@ -639,6 +694,26 @@ pub(crate) fn solve_inner(
             break;
         }
         let err0 = (inf_du / s_d).max(inf_pr).max(compl(0.0, &w) / s_c);
+        last_errors = FinalErrors {
+            dual: [
+                inf_du / s_d,
+                grad_lag
+                    .iter()
+                    .zip(&unscale_du)
+                    .fold(0.0f64, |a, (g, u)| a.max((g * u).abs())),
+            ],
+            primal: [
+                inf_pr,
+                c.iter()
+                    .zip(&nlp.con_scale)
+                    .fold(0.0f64, |a, (ci, sc)| a.max((ci / sc).abs())),
+            ],
+            complementarity: [compl(0.0, &w) / s_c, compl(0.0, &w) / nlp.obj_scale],
+            overall: [err0, f64::NAN],
+        };
+        last_errors.overall[1] = last_errors.dual[1]
+            .max(last_errors.primal[1])
+            .max(last_errors.complementarity[1]);
         if options.print_level >= 5 {
             let dnorm = if iter == 0 { 0.0 } else { norm_inf(&dw) };
             let rg = if delta_w_shown > 0.0 {
@@ -1308,6 +1383,9 @@ pub(crate) fn solve_inner(
         .map(|i| y[i] * nlp.con_scale[i] / nlp.obj_scale)
         .collect();
     let total = start.elapsed().as_secs_f64();
+    if options.print_level >= 5 && iter > 0 {
+        last_errors.log();
+    }
     log::info!(
         "{status:?} after {iter} iterations: objective {objective:.10e}, constraint violation {violation:.2e}; \
          time {total:.4} s (function evaluations {:.4} s, linear algebra {linalg_time:.4} s)",
@@ -1320,6 +1398,7 @@ pub(crate) fn solve_inner(
         z_u: z_u[..n].iter().map(|z| z / nlp.obj_scale).collect(),
         objective,
         constraint_violation: violation.max(0.0),
+        dual_infeasibility: last_errors.dual[1],
         iterations: iter,
         restorations,
         stats: Stats {

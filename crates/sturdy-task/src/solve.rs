@@ -39,6 +39,10 @@ pub struct StageReport {
     pub objective: f64,
     /// Largest constraint violation.
     pub constraint_violation: f64,
+    /// Dual infeasibility of the original (unscaled) problem at the last iterate, where the
+    /// solver measured it: the figure to compare with IPOPT's "unscaled" summary line.
+    #[serde(default)]
+    pub dual_infeasibility: Option<f64>,
     /// Size of the NLP.
     pub size: NlpSize,
     /// Seconds: tracing, compiling and assembling the NLP.
@@ -176,6 +180,7 @@ pub(crate) fn solve_stage(
         restorations: sol.restorations,
         objective: sol.objective,
         constraint_violation: sol.constraint_violation,
+        dual_infeasibility: Some(sol.dual_infeasibility).filter(|d| d.is_finite()),
         size,
         setup_time,
         solve_time: sol.stats.total_time,
@@ -259,6 +264,7 @@ pub fn metric_stage(
         restorations: 0,
         objective: -mean,
         constraint_violation: 0.0,
+        dual_infeasibility: None,
         size: NlpSize {
             variables: 0,
             constraints: 0,
