@@ -83,8 +83,39 @@ pub struct Iterate<'a> {
     pub inf_du: f64,
     /// Barrier parameter.
     pub mu: f64,
+    /// The step that led here (max norm of the primal step; 0 at the start).
+    pub step: f64,
+    /// Hessian regularisation δ_w of that step (0 when none was needed).
+    pub regularization: f64,
+    /// Dual step length of that step.
+    pub alpha_du: f64,
+    /// Primal step length of that step.
+    pub alpha_pr: f64,
+    /// Line-search trials of that step.
+    pub line_search_trials: usize,
     /// Primal variables.
     pub x: &'a [f64],
+}
+
+impl Iterate<'_> {
+    /// The log line's columns after `iter` (IPOPT's: objective, inf_pr, inf_du, lg(mu),
+    /// ||d||, lg(rg), alpha_du, alpha_pr, ls), with `objective` and `inf_pr` given.
+    pub(crate) fn log_columns(&self, objective: f64, inf_pr: f64) -> String {
+        let rg = if self.regularization > 0.0 {
+            format!("{:6.1}", self.regularization.log10())
+        } else {
+            "     -".into()
+        };
+        format!(
+            "{objective:14.7e} {inf_pr:8.2e} {:8.2e} {:5.1} {:8.2e} {rg} {:8.2e} {:8.2e} {:3}",
+            self.inf_du,
+            self.mu.log10(),
+            self.step,
+            self.alpha_du,
+            self.alpha_pr,
+            self.line_search_trials
+        )
+    }
 }
 
 /// The result of a solve: the status, and the last iterate whatever the status.
@@ -643,7 +674,7 @@ pub(crate) fn solve_inner(
     let mut linalg_time = 0.0;
     let mut factorizations = 0usize;
     let mut second_order_corrections = 0usize;
-    if options.print_level >= 5 {
+    if options.print_level >= 5 && depth == 0 {
         log::info!(
             "iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls"
         );
@@ -714,28 +745,24 @@ pub(crate) fn solve_inner(
         last_errors.overall[1] = last_errors.dual[1]
             .max(last_errors.primal[1])
             .max(last_errors.complementarity[1]);
-        if options.print_level >= 5 {
-            let dnorm = if iter == 0 { 0.0 } else { norm_inf(&dw) };
-            let rg = if delta_w_shown > 0.0 {
-                format!("{:6.1}", delta_w_shown.log10())
-            } else {
-                "     -".into()
-            };
-            log::info!(
-                "{iter:4} {:14.7e} {inf_pr:8.2e} {inf_du:8.2e} {:5.1} {dnorm:8.2e} {rg} {alpha_du:8.2e} {alpha_pr:8.2e} {ls_count:3}",
-                f / nlp.obj_scale,
-                mu.log10()
-            );
+        let it = Iterate {
+            iter,
+            objective: f / nlp.obj_scale,
+            inf_pr,
+            inf_du,
+            mu,
+            step: if iter == 0 { 0.0 } else { norm_inf(&dw) },
+            regularization: delta_w_shown,
+            alpha_du,
+            alpha_pr,
+            line_search_trials: ls_count,
+            x: &w[..n],
+        };
+        // A restoration's iterations are logged by its caller, as the main problem's.
+        if options.print_level >= 5 && depth == 0 {
+            log::info!("{iter:4} {}", it.log_columns(it.objective, inf_pr));
         }
         if let Some(cb) = callback.as_mut() {
-            let it = Iterate {
-                iter,
-                objective: f / nlp.obj_scale,
-                inf_pr,
-                inf_du,
-                mu,
-                x: &w[..n],
-            };
             if !cb(&it) {
                 status = Status::UserStop;
                 break;
@@ -1273,6 +1300,7 @@ pub(crate) fn solve_inner(
                 mu,
                 bounds: &bounds,
                 early_exit: restorations <= EARLY_EXIT_RESTORATIONS,
+                iteration: iter,
             };
             match restore(&mut nlp, &w, &main, &budget) {
                 Restored::Point(w_new, inner_iterations) => {
@@ -1383,10 +1411,16 @@ pub(crate) fn solve_inner(
         .map(|i| y[i] * nlp.con_scale[i] / nlp.obj_scale)
         .collect();
     let total = start.elapsed().as_secs_f64();
-    if options.print_level >= 5 && iter > 0 {
+    if options.print_level >= 5 && iter > 0 && depth == 0 {
         last_errors.log();
     }
-    log::info!(
+    // A restoration's summary is its caller's to report.
+    log::log!(
+        if depth == 0 {
+            log::Level::Info
+        } else {
+            log::Level::Debug
+        },
         "{status:?} after {iter} iterations: objective {objective:.10e}, constraint violation {violation:.2e}; \
          time {total:.4} s (function evaluations {:.4} s, linear algebra {linalg_time:.4} s)",
         nlp.evals_time

@@ -251,6 +251,8 @@ pub(crate) struct MainProblemState<'a> {
     /// Whether the restoration may end at its first iterate acceptable to the main filter;
     /// otherwise it goes on until its own constraints hold tightly (see [`restore`]).
     pub(crate) early_exit: bool,
+    /// The main iteration that called the restoration (its log lines continue from there).
+    pub(crate) iteration: usize,
 }
 
 /// Restoration passes from re-centred proximity terms before a verdict (see [`restore`]).
@@ -292,8 +294,9 @@ pub(crate) fn restore(
             max_iter: options.max_iter.saturating_sub(iterations).max(1),
             ..options.clone()
         };
+        let first_line = main.iteration + 1 + iterations;
         let (w_new, pass, theta_r, inner_iterations) =
-            match restoration_pass(nlp, &start, main, &budget) {
+            match restoration_pass(nlp, &start, main, &budget, first_line) {
                 Some(r) => r,
                 None => return Restored::Failed,
             };
@@ -333,22 +336,32 @@ pub(crate) fn restore(
 
 /// One restoration solve from `w`, the proximity term centred there: the point reached, how
 /// the pass ended, the violation (1-norm) at `w` and the iterations. `None` if the
-/// restoration problem cannot be set up at `w`.
+/// restoration problem cannot be set up at `w`. Its iterations are logged as IPOPT does, an
+/// `r` after the number (from `first_line` on), with the main problem's objective and
+/// violation and the restoration's own other columns.
 fn restoration_pass(
     nlp: &mut Nlp<'_>,
     w: &[f64],
     main: &MainProblemState,
     options: &Options,
+    first_line: usize,
 ) -> Option<(Vec<f64>, Pass, f64, usize)> {
     let nw = w.len();
     let mu = main.mu;
+    let obj_scale = nlp.obj_scale;
     let mut r = Restoration::new(nlp, w, mu).ok()?;
     let theta_r = r.theta_start();
     let m = r.num_constraints();
+    // The start (w_R and the closed-form p, n) is interior and satisfies the restoration's
+    // constraints; the cold-start bound push (1e-2) would move w_R's components that sit near
+    // a bound, and the slacks among them enter c(w) directly. IPOPT starts the restoration
+    // from w_R unchanged; the warm-start push does the same here.
     let inner = Options {
         mu_init: r.mu(),
         mu_strategy: MuStrategy::Monotone,
         print_level: 0,
+        bound_push: options.warm_start_bound_push,
+        bound_frac: options.warm_start_bound_push,
         ..options.clone()
     };
     log::debug!("restoration phase from θ = {theta_r:.3e}");
@@ -381,7 +394,17 @@ fn restoration_pass(
         let pn: f64 = it.x[nw..nw + 2 * m].iter().sum();
         it.iter > 0 && it.inf_pr <= 1e-9 * theta_r.max(1.0) && pn <= 0.9 * theta_r
     };
+    let log_lines = options.print_level >= 5;
     let mut keep_going = |it: &Iterate| {
+        if log_lines {
+            let p = last.borrow();
+            let (f, inf_pr) = if p.w.len() == nw && p.w[..] == it.x[..nw] {
+                (p.f / obj_scale, norm_inf(&p.c))
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            log::info!("{:4}r{}", first_line + it.iter, it.log_columns(f, inf_pr));
+        }
         if main.early_exit {
             !acceptable_to_main(it)
         } else {
