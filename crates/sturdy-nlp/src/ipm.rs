@@ -525,6 +525,24 @@ pub(crate) fn solve_inner(
         .map(|&(r, c)| fixed[r] || fixed[c])
         .collect();
     let jac_touches_fixed: Vec<bool> = nlp.jac_pattern.iter().map(|&(_, c)| fixed[c]).collect();
+    // A constraint of fixed variables only (the contact heights at a re-plan's fixed first
+    // knot, say) is a constant: its row of the KKT matrix is zero, and the matrix singular for
+    // the whole solve. Such a row gets −1 on its diagonal, as a fixed variable gets 1: its
+    // multiplier is then decoupled, and the rest of the matrix keeps its inertia and its exact
+    // Newton step (no δ_c for the Jacobian's sake). Its violation, which no step can change,
+    // still counts in θ.
+    let mut row_free = vec![false; m];
+    for (&(r, _), &on_fixed) in nlp.jac_pattern.iter().zip(&jac_touches_fixed) {
+        if !on_fixed {
+            row_free[r] = true;
+        }
+    }
+    if row_free.iter().any(|&f| !f) {
+        log::debug!(
+            "{} constraints of fixed variables only",
+            row_free.iter().filter(|&&f| !f).count()
+        );
+    }
     let (bl, bu) = (nlp.w_l.clone(), nlp.w_u.clone());
     let bounds = Bounds {
         lower: &bl,
@@ -584,7 +602,7 @@ pub(crate) fn solve_inner(
             &mut kkt,
             &mut kkt_values,
             &mut kkt_shift,
-            &jac_touches_fixed,
+            (&jac_touches_fixed, &row_free),
             &fixed,
             (&z_l, &z_u),
             &mut rhs,
@@ -910,7 +928,7 @@ pub(crate) fn solve_inner(
                 };
             }
             for i in 0..m {
-                kkt_shift[nw + i] = -delta_c;
+                kkt_shift[nw + i] = if row_free[i] { -delta_c } else { -1.0 };
             }
             factorizations += 1;
             let inertia = match kkt.factorize(&kkt_values, &kkt_shift) {
@@ -1192,6 +1210,9 @@ pub(crate) fn solve_inner(
                         else {
                             break;
                         };
+                        log::trace!(
+                            "  second-order correction α = {alpha_soc:.3e}: θ {theta_soc:.6e}, φ {phi_soc:.10e}"
+                        );
                         if let Some(augment) = acceptable(theta_soc, phi_soc, alpha, &filter) {
                             // The corrected step replaces the Newton step.
                             dw.copy_from_slice(&rhs[..nw]);
@@ -1335,7 +1356,7 @@ pub(crate) fn solve_inner(
                         &mut kkt,
                         &mut kkt_values,
                         &mut kkt_shift,
-                        &jac_touches_fixed,
+                        (&jac_touches_fixed, &row_free),
                         &fixed,
                         (&z_l, &z_u),
                         &mut rhs,
@@ -1455,7 +1476,7 @@ fn least_squares_multipliers(
     kkt: &mut KktSolver,
     kkt_values: &mut [f64],
     kkt_shift: &mut [f64],
-    jac_touches_fixed: &[bool],
+    (jac_touches_fixed, row_free): (&[bool], &[bool]),
     fixed: &[bool],
     (z_l, z_u): (&[f64], &[f64]),
     rhs: &mut [f64],
@@ -1471,7 +1492,10 @@ fn least_squares_multipliers(
         .iter_mut()
         .for_each(|v| *v = -1.0);
     kkt_shift[..nw].iter_mut().for_each(|v| *v = 1.0);
-    kkt_shift[nw..].iter_mut().for_each(|v| *v = 0.0);
+    // Rows of fixed variables only are decoupled (see `row_free` in the solve).
+    for (v, &free) in kkt_shift[nw..].iter_mut().zip(row_free) {
+        *v = if free { 0.0 } else { -1.0 };
+    }
     let m = kkt_shift.len() - nw;
     if kkt
         .factorize(kkt_values, kkt_shift)

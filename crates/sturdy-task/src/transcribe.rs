@@ -279,9 +279,14 @@ pub fn transcribe(
 /// pitch rate ω, a linear function of v. So ω alternates in sign from knot to knot, and
 /// ω_0 = 0 (at rest) makes ω_{N−1} = 0. With ω_N = 0 (at rest) the last defect then gives
 /// θ_N = 0: the second point's height at N follows from the first's. This needs the plain
-/// trapezoidal q defect and zero velocities at both ends. A re-plan fixes the first knot's
-/// velocities but not to zero, so it is not covered. Neither is 3D, where the body's
-/// orientation is not linear in q.
+/// trapezoidal q defect and zero velocities at the end. At the start, ω_0 = 0 is what counts:
+/// a task at rest, or a re-plan whose fixed first velocities (the reference's at the instance
+/// of disturbance, where the reference's own rows made ω nearly zero) give the body a pitch
+/// rate ω_0 with h_{N−1}/2 |ω_0| below [`FINAL_PITCH_TOLERANCE`]. Then ω alternates at
+/// ±|ω_0| and θ_N = ± h_{N−1}/2 |ω_0| follows: kept, the row asks for θ_N = 0, and the rows are
+/// inconsistent by that much. A held standing re-plan (ω_0 = 5.4e-6 rad/s, so 5.4e-8 rad)
+/// crawled so for 3000 iterations with multipliers of 4e5, IPOPT as well. Not for 3D, where
+/// the body's orientation is not linear in q.
 fn drop_implied_final_heights(
     task: &ResolvedTask,
     body_of: &[Option<usize>],
@@ -291,9 +296,7 @@ fn drop_implied_final_heights(
     let n = task.times.len();
     let applies = task.force_dim() == 2
         && task.task.scheme == Scheme::Trapezoidal
-        && task.task.initial.at_rest
-        && task.task.final_.at_rest
-        && task.replan.is_none();
+        && task.task.final_.at_rest;
     if !applies || n < 2 {
         return;
     }
@@ -304,10 +307,43 @@ fn drop_implied_final_heights(
             .filter(|&c| body_of[c] == body)
             .take(2)
             .collect();
-        if points.len() == 2 && points.iter().all(|&c| in_stance_throughout(c)) {
+        if points.len() == 2
+            && points.iter().all(|&c| in_stance_throughout(c))
+            && final_pitch_implied(task, task.contacts[points[0]].frame)
+        {
             height_knots[points[1]].retain(|&k| k != n - 1);
         }
     }
+}
+
+/// Largest final pitch (rad) that [`drop_implied_final_heights`] lets follow from a re-plan's
+/// first pitch rate instead of pinning it: 1e-7 rad moves a point 0.2 m along the foot by 2e-8
+/// m, far below the 1e-6 m the verifier checks.
+const FINAL_PITCH_TOLERANCE: f64 = 1e-7;
+
+/// Whether the body of `frame` ends at pitch 0 once its other rows hold: a task at rest at its
+/// start, or a re-plan whose fixed first state gives h_{N−1}/2 |ω_0| <=
+/// [`FINAL_PITCH_TOLERANCE`].
+fn final_pitch_implied(task: &ResolvedTask, frame: usize) -> bool {
+    let Some(r) = &task.replan else {
+        return task.task.initial.at_rest;
+    };
+    let model = &task.model;
+    let mut q = vec![f64::NAN; model.nq];
+    for c in &task.initial {
+        if let Condition::Value(x) = c.condition {
+            q[c.index] = x;
+        }
+    }
+    if q.iter().any(|x| !x.is_finite()) || r.first_velocities.len() != model.nv {
+        return false;
+    }
+    let mut data = Data::<f64>::new(model);
+    sturdy_dynamics::forward_kinematics_motion(model, &mut data, &q, &r.first_velocities, &[]);
+    let w = sturdy_dynamics::frame_velocity(model, &data, frame).ang.0;
+    let n = task.times.len();
+    let h_last = task.times[n - 1] - task.times[n - 2];
+    0.5 * h_last * w.iter().map(|x| x * x).sum::<f64>().sqrt() <= FINAL_PITCH_TOLERANCE
 }
 
 /// Which contact rows [`contact_terms`] imposed: the knots where each point's height is pinned,
