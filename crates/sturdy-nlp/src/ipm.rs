@@ -1378,11 +1378,14 @@ pub(crate) fn solve_inner(
                     iter += 1;
                     continue;
                 }
-                Restored::Infeasible => {
+                // The restoration's iterations count, as IPOPT's, whatever its outcome.
+                Restored::Infeasible(inner_iterations) => {
+                    iter += inner_iterations;
                     status = Status::LocallyInfeasible;
                     break;
                 }
-                Restored::Failed => {
+                Restored::Failed(inner_iterations) => {
+                    iter += inner_iterations;
                     status = failed_restoration(err0, options);
                     break;
                 }

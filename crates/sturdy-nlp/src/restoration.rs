@@ -234,10 +234,10 @@ impl<F: Feasibility> Problem for Restoration<'_, F> {
 pub(crate) enum Restored {
     /// A less infeasible point, and the restoration's iterations.
     Point(Vec<f64>, usize),
-    /// The restoration converged to a point that is still infeasible.
-    Infeasible,
-    /// The restoration could not finish.
-    Failed,
+    /// The restoration converged to a point that is still infeasible, after these iterations.
+    Infeasible(usize),
+    /// The restoration could not finish, after these iterations.
+    Failed(usize),
 }
 
 /// Where the main iteration stands when it calls the restoration phase: what a restoration
@@ -298,14 +298,14 @@ pub(crate) fn restore(
         let (w_new, pass, theta_r, inner_iterations) =
             match restoration_pass(nlp, &start, main, &budget, first_line) {
                 Some(r) => r,
-                None => return Restored::Failed,
+                None => return Restored::Failed(iterations),
             };
         iterations += inner_iterations;
         if pass_index == 0 {
             theta_first = theta_r;
         }
         if nlp.residual(&w_new, &mut c).is_err() {
-            return Restored::Failed;
+            return Restored::Failed(iterations);
         }
         let theta_new = norm_1(&c);
         match pass {
@@ -314,7 +314,7 @@ pub(crate) fn restore(
             // term may have held it back.
             Pass::Converged if norm_inf(&c) > 1e-4 => {
                 if theta_new > 0.9 * theta_r {
-                    return Restored::Infeasible;
+                    return Restored::Infeasible(iterations);
                 }
                 start = w_new;
                 continue;
@@ -328,10 +328,10 @@ pub(crate) fn restore(
             // Without reducing a violation that was already within 1e-4: the point is
             // feasible enough, the line search failed for another reason (stagnation near an
             // optimum); not a proof of infeasibility.
-            Restored::Failed
+            Restored::Failed(iterations)
         };
     }
-    Restored::Failed
+    Restored::Failed(iterations)
 }
 
 /// One restoration solve from `w`, the proximity term centred there: the point reached, how
