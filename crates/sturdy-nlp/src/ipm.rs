@@ -15,7 +15,9 @@ use crate::line_search::{
 use crate::mu_oracle::QualityModel;
 use crate::options::{MuGlobalization, MuOracle, MuStrategy, Options};
 use crate::problem::Problem;
-use crate::restoration::{failed_restoration, restore, MainProblemState, Restored};
+use crate::restoration::{
+    failed_restoration, restore, MainProblemState, RestorationExit, Restored,
+};
 use crate::scaled::Nlp;
 use std::time::Instant;
 
@@ -334,11 +336,6 @@ pub(crate) fn solve_dyn(problem: &mut dyn Problem, options: &Options) -> Solutio
 
 /// Restorations allowed in one solve before giving up.
 const MAX_RESTORATIONS: usize = 50;
-
-/// How many restoration phases of a solve may end at their first iterate acceptable to the
-/// main filter (IPOPT's rule, for all of them); later ones run until their constraints hold
-/// tightly.
-const EARLY_EXIT_RESTORATIONS: usize = 2;
 
 /// The method; `depth` 1 inside a restoration phase (which does not restore again).
 pub(crate) fn solve_inner(
@@ -1320,7 +1317,7 @@ pub(crate) fn solve_inner(
                 filter: &filter,
                 mu,
                 bounds: &bounds,
-                early_exit: restorations <= EARLY_EXIT_RESTORATIONS,
+                exit: RestorationExit::for_restoration(restorations),
                 iteration: iter,
             };
             match restore(&mut nlp, &w, &main, &budget) {

@@ -248,11 +248,36 @@ pub(crate) struct MainProblemState<'a> {
     /// The main barrier parameter.
     pub(crate) mu: f64,
     pub(crate) bounds: &'a Bounds<'a>,
-    /// Whether the restoration may end at its first iterate acceptable to the main filter;
-    /// otherwise it goes on until its own constraints hold tightly (see [`restore`]).
-    pub(crate) early_exit: bool,
+    /// When the restoration may end (see [`RestorationExit`]).
+    pub(crate) exit: RestorationExit,
     /// The main iteration that called the restoration (its log lines continue from there).
     pub(crate) iteration: usize,
+}
+
+/// When a restoration phase may end, by how many the solve has had: the first ones at their
+/// first iterate acceptable to the main filter (IPOPT's rule, for all of them); later ones once
+/// their own constraints hold tightly, which breaks a cycle of restorations more often; and
+/// from then on only at the restoration problem's optimum, where [`restore`] can tell local
+/// infeasibility from progress. Without that last stage an infeasible re-plan (a held 400 N
+/// push in single stance) cycled through thirty restorations, each cutting the violation by
+/// 10 % and the main phase raising it again, and ended `RestorationFailed` at the iteration
+/// limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum RestorationExit {
+    FirstAcceptable,
+    Tight,
+    Converged,
+}
+
+impl RestorationExit {
+    /// The exit rule of a solve's `k`-th restoration phase (from 1).
+    pub(crate) fn for_restoration(k: usize) -> RestorationExit {
+        match k {
+            0..=2 => RestorationExit::FirstAcceptable,
+            3..=6 => RestorationExit::Tight,
+            _ => RestorationExit::Converged,
+        }
+    }
 }
 
 /// Restoration passes from re-centred proximity terms before a verdict (see [`restore`]).
@@ -386,7 +411,7 @@ fn restoration_pass(
             && phi.is_finite()
             && !main.filter.iter().any(|&(ft, fp)| theta >= ft && phi >= fp)
     };
-    // Once early exits have not helped (see `EARLY_EXIT_RESTORATIONS`), the restoration goes
+    // Once early exits have not helped (see [`RestorationExit`]), the restoration goes
     // on until its own constraints hold to 1e-9 of θ_R and Σ (p + n) is below 0.9 θ_R: the
     // main phase then restarts from a point that is feasible to that precision, which breaks
     // a cycle of restorations more often than a first acceptable point does.
@@ -405,10 +430,10 @@ fn restoration_pass(
             };
             log::info!("{:4}r{}", first_line + it.iter, it.log_columns(f, inf_pr));
         }
-        if main.early_exit {
-            !acceptable_to_main(it)
-        } else {
-            !tight(it)
+        match main.exit {
+            RestorationExit::FirstAcceptable => !acceptable_to_main(it),
+            RestorationExit::Tight => !tight(it),
+            RestorationExit::Converged => true,
         }
     };
     let sol = solve_inner(&mut r, &inner, None, Some(&mut keep_going), 1);
