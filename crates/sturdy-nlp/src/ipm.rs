@@ -522,13 +522,13 @@ pub(crate) fn solve_inner(
         .map(|&(r, c)| fixed[r] || fixed[c])
         .collect();
     let jac_touches_fixed: Vec<bool> = nlp.jac_pattern.iter().map(|&(_, c)| fixed[c]).collect();
-    // A constraint of fixed variables only (the contact heights at a re-plan's fixed first
+    // An equality of fixed variables only (the contact heights at a re-plan's fixed first
     // knot, say) is a constant: its row of the KKT matrix is zero, and the matrix singular for
     // the whole solve. Such a row gets −1 on its diagonal, as a fixed variable gets 1: its
     // multiplier is then decoupled, and the rest of the matrix keeps its inertia and its exact
     // Newton step (no δ_c for the Jacobian's sake). Its violation, which no step can change,
-    // still counts in θ.
-    let mut row_free = vec![false; m];
+    // still counts in θ. An inequality always has its slack (not in the pattern) to move.
+    let mut row_free: Vec<bool> = nlp.slack_of_row.iter().map(|s| s.is_some()).collect();
     for (&(r, _), &on_fixed) in nlp.jac_pattern.iter().zip(&jac_touches_fixed) {
         if !on_fixed {
             row_free[r] = true;
@@ -739,7 +739,8 @@ pub(crate) fn solve_inner(
             status = Status::EvaluationError;
             break;
         }
-        let err0 = (inf_du / s_d).max(inf_pr).max(compl(0.0, &w) / s_c);
+        let compl0 = compl(0.0, &w);
+        let err0 = (inf_du / s_d).max(inf_pr).max(compl0 / s_c);
         last_errors = FinalErrors {
             dual: [
                 inf_du / s_d,
@@ -754,7 +755,7 @@ pub(crate) fn solve_inner(
                     .zip(&nlp.con_scale)
                     .fold(0.0f64, |a, (ci, sc)| a.max((ci / sc).abs())),
             ],
-            complementarity: [compl(0.0, &w) / s_c, compl(0.0, &w) / nlp.obj_scale],
+            complementarity: [compl0 / s_c, compl0 / nlp.obj_scale],
             overall: [err0, f64::NAN],
         };
         last_errors.overall[1] = last_errors.dual[1]
@@ -1048,6 +1049,7 @@ pub(crate) fn solve_inner(
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
         dy.copy_from_slice(&rhs[nw..]);
+        hold_fixed_rows(&mut dy, &row_free);
         multiplier_steps(&w, &dw, &z_l, &z_u, &bounds, mu, &mut dzl, &mut dzu);
         alpha_du = fraction_to_boundary(&z_l, &dzl, tau).min(fraction_to_boundary(&z_u, &dzu, tau));
         let mut alpha_max = primal_fraction_to_boundary(&w, &dw, &bounds, tau);
@@ -1214,6 +1216,7 @@ pub(crate) fn solve_inner(
                             // The corrected step replaces the Newton step.
                             dw.copy_from_slice(&rhs[..nw]);
                             dy.copy_from_slice(&rhs[nw..]);
+                            hold_fixed_rows(&mut dy, &row_free);
                             multiplier_steps(&w, &dw, &z_l, &z_u, &bounds, mu, &mut dzl, &mut dzu);
                             alpha_du = fraction_to_boundary(&z_l, &dzl, tau)
                                 .min(fraction_to_boundary(&z_u, &dzu, tau));
@@ -1464,6 +1467,17 @@ pub(crate) fn solve_inner(
             second_order_corrections,
         },
         x,
+    }
+}
+
+/// Zeroes the multiplier steps of the constraints of fixed variables only: their KKT rows are
+/// `−Δy = −c`, so a violated one would otherwise move its multiplier by its (unchangeable)
+/// violation at every iteration, and with it s_d.
+fn hold_fixed_rows(dy: &mut [f64], row_free: &[bool]) {
+    for (d, &free) in dy.iter_mut().zip(row_free) {
+        if !free {
+            *d = 0.0;
+        }
     }
 }
 

@@ -138,4 +138,6 @@ fn a_violated_row_of_fixed_variables_is_infeasible() {
     );
     assert_eq!(sol.status, Status::LocallyInfeasible);
     assert!((sol.constraint_violation - 3.0).abs() < 1e-9);
+    // Its multiplier is not moved by the violation that no step can change.
+    assert_eq!(sol.lambda[1], 0.0);
 }
