@@ -736,6 +736,7 @@ pub(crate) fn solve_inner(
                     continue;
                 }
             }
+            log::debug!("optimality error not finite: inf_du {inf_du:e}, inf_pr {inf_pr:e}");
             status = Status::EvaluationError;
             break;
         }
@@ -879,7 +880,8 @@ pub(crate) fn solve_inner(
             let mut hess = std::mem::take(&mut nlp.hess);
             let r = nlp.timed(|p| p.hessian_values(xw, sigma, lambda, &mut hess));
             nlp.hess = hess;
-            if r.is_err() {
+            if let Err(e) = r {
+                log::debug!("Hessian of the Lagrangian: {}", e.0);
                 status = Status::EvaluationError;
                 break;
             }
@@ -1284,7 +1286,10 @@ pub(crate) fn solve_inner(
                         log::debug!(
                             "soft restoration step α = {a_soft:.3e}: primal-dual error {e_now:.6e} -> {e_trial:.6e}"
                         );
-                        if e_trial <= (1.0 - 1e-4) * e_now {
+                        // A trial on a bound (its slack rounded to 0, where the barrier is
+                        // infinite) has a finite primal-dual error, but the bound multipliers'
+                        // safeguard would make it infinite at the next iteration.
+                        if e_trial <= (1.0 - 1e-4) * e_now && phi_t.is_finite() {
                             accepted = Some((f_trial, false));
                             soft_iters += 1;
                         } else if nlp.derivatives(&w).is_err() {
@@ -1417,7 +1422,8 @@ pub(crate) fn solve_inner(
                     .clamp(mu / (C.kappa_sigma * s), C.kappa_sigma * mu / s);
             }
         }
-        if nlp.derivatives(&w).is_err() {
+        if let Err(e) = nlp.derivatives(&w) {
+            log::debug!("derivatives at the new iterate: {}", e.0);
             status = Status::EvaluationError;
             break;
         }
