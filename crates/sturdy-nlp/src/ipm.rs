@@ -1286,9 +1286,9 @@ pub(crate) fn solve_inner(
                         log::debug!(
                             "soft restoration step α = {a_soft:.3e}: primal-dual error {e_now:.6e} -> {e_trial:.6e}"
                         );
-                        // A trial on a bound (its slack rounded to 0, where the barrier is
-                        // infinite) has a finite primal-dual error, but the bound multipliers'
-                        // safeguard would make it infinite at the next iteration.
+                        // A trial where the barrier is infinite can have a finite primal-dual
+                        // error, but the bound multipliers' safeguard (κ_Σ μ / slack) made the
+                        // next iteration's dual infeasibility infinite (docs/solver.md).
                         if e_trial <= (1.0 - 1e-4) * e_now && phi_t.is_finite() {
                             accepted = Some((f_trial, false));
                             soft_iters += 1;
