@@ -264,8 +264,11 @@ pub(crate) struct MainProblemState<'a> {
 /// limit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum RestorationExit {
+    /// At the first iterate acceptable to the main filter (the first two restorations).
     FirstAcceptable,
+    /// Once its own constraints hold tightly and Σ (p + n) < 0.9 θ_R (the third to sixth).
     Tight,
+    /// Only at its optimum (from the seventh on).
     Converged,
 }
 

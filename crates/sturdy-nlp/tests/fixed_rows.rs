@@ -86,26 +86,25 @@ impl Problem for WithFixedRow {
     }
 }
 
-#[test]
-fn a_row_of_fixed_variables_leaves_the_solve_unchanged() {
+/// Solves [`WithFixedRow`] with the default options, quietly.
+fn solve(with_fixed_row: bool, target: f64) -> sturdy_nlp::Solution {
     let options = Options {
         print_level: 0,
         ..Options::default()
     };
-    let plain = sturdy_nlp::solve(
+    sturdy_nlp::solve(
         &mut WithFixedRow {
-            with_fixed_row: false,
-            target: 1.0,
+            with_fixed_row,
+            target,
         },
         &options,
-    );
-    let with_row = sturdy_nlp::solve(
-        &mut WithFixedRow {
-            with_fixed_row: true,
-            target: 1.0,
-        },
-        &options,
-    );
+    )
+}
+
+#[test]
+fn a_row_of_fixed_variables_leaves_the_solve_unchanged() {
+    let plain = solve(false, 1.0);
+    let with_row = solve(true, 1.0);
     assert_eq!(plain.status, Status::Optimal);
     assert_eq!(with_row.status, Status::Optimal);
     // The same iterations and factorisations: a singular matrix would cost a factorisation
@@ -125,17 +124,7 @@ fn a_row_of_fixed_variables_leaves_the_solve_unchanged() {
 
 #[test]
 fn a_violated_row_of_fixed_variables_is_infeasible() {
-    let options = Options {
-        print_level: 0,
-        ..Options::default()
-    };
-    let sol = sturdy_nlp::solve(
-        &mut WithFixedRow {
-            with_fixed_row: true,
-            target: 4.0,
-        },
-        &options,
-    );
+    let sol = solve(true, 4.0);
     assert_eq!(sol.status, Status::LocallyInfeasible);
     assert!((sol.constraint_violation - 3.0).abs() < 1e-9);
     // Its multiplier is not moved by the violation that no step can change.
