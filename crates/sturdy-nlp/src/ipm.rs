@@ -485,6 +485,7 @@ pub(crate) fn solve_inner(
     for (k, &r) in nlp.row_of_slack.iter().enumerate() {
         kkt_pattern.push((nw + r, n + k));
     }
+    let kkt_dump = kkt_dump_request();
     let mut kkt = match KktSolver::analyze_kkt(nw + m, nw, &kkt_pattern, options.linear_solver) {
         Ok(mut k) => {
             k.set_pivot_tolerance(options.pivtol);
@@ -935,6 +936,18 @@ pub(crate) fn solve_inner(
                 Ok(i) => i,
                 Err(_) => break,
             };
+            if let Some((path, k)) = &kkt_dump {
+                if *k == factorizations && depth == 0 {
+                    match kkt.write_matrix_market(path) {
+                        Ok(()) => log::info!(
+                            "KKT matrix of factorisation {k} (order {}, primal part {nw}) written to {}",
+                            kkt.dim(),
+                            path.display()
+                        ),
+                        Err(e) => log::warn!("could not write {}: {e}", path.display()),
+                    }
+                }
+            }
             log::trace!(
                 "inertia correction {attempt}: {inertia:?}, δ_w {delta_w:e}, δ_c {delta_c:e}, {} delayed pivots",
                 kkt.delayed_pivots()
@@ -1479,6 +1492,18 @@ pub(crate) fn solve_inner(
 /// Zeroes the multiplier steps of the constraints of fixed variables only: their KKT rows are
 /// `−Δy = −c`, so a violated one would otherwise move its multiplier by its (unchangeable)
 /// violation at every iteration, and with it s_d.
+/// `STURDY_DUMP_KKT=FILE[:K]`: write the KKT matrix of the main solve's K-th factorisation
+/// (default the first) to FILE, in the Matrix Market format. A debugging aid, read once per
+/// solve.
+fn kkt_dump_request() -> Option<(std::path::PathBuf, usize)> {
+    let spec = std::env::var("STURDY_DUMP_KKT").ok()?;
+    let (path, k) = match spec.rsplit_once(':') {
+        Some((p, k)) if k.parse::<usize>().is_ok() => (p.to_string(), k.parse().unwrap_or(1)),
+        _ => (spec, 1),
+    };
+    Some((path.into(), k.max(1)))
+}
+
 fn hold_fixed_rows(dy: &mut [f64], row_free: &[bool]) {
     for (d, &free) in dy.iter_mut().zip(row_free) {
         if !free {

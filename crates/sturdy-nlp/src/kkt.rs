@@ -337,6 +337,29 @@ impl KktSolver {
         Ok(inertia)
     }
 
+    /// Writes the matrix of the last factorisation (regularisation included) to `path` in the
+    /// Matrix Market format (`coordinate real symmetric`, lower triangle, 1-based), for a
+    /// look at it elsewhere (SciPy's `mmread`, MATLAB) or for timing the factorisation alone
+    /// (`cargo run --release -p sturdy-nlp --example kkt_bench`).
+    pub fn write_matrix_market(&self, path: &std::path::Path) -> std::io::Result<()> {
+        use std::io::Write;
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(out, "%%MatrixMarket matrix coordinate real symmetric")?;
+        writeln!(out, "{} {} {}", self.n, self.n, self.row_idx.len())?;
+        for j in 0..self.n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                writeln!(
+                    out,
+                    "{} {} {:e}",
+                    self.row_idx[p] + 1,
+                    j + 1,
+                    self.values[p]
+                )?;
+            }
+        }
+        out.flush()
+    }
+
     /// `y = K x` with the values of the last factorisation (both triangles).
     fn multiply(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);

@@ -49,7 +49,8 @@ struct FrontFactor {
 
 /// What a front passes to its parent: the rows of its Schur complement (the delayed pivots
 /// first) and the complement's lower triangle, packed by columns (column `b` holds rows
-/// `b..len`).
+/// `b..len`). The values stay empty when the parent is the next front: it reads them from the
+/// child's front ([`Multifrontal::factorize`] keeps it as `prev_front`).
 #[derive(Default)]
 struct Contribution {
     rows: Vec<usize>,
@@ -86,6 +87,10 @@ pub(crate) struct Multifrontal {
     contributions: Vec<Contribution>,
     // Scratch.
     front: Vec<f64>,
+    /// The previous front, kept while its parent (the next front, in the tree's postorder)
+    /// is assembled: that child's Schur complement is read from here instead of being copied
+    /// out first.
+    prev_front: Vec<f64>,
     front_rows: Vec<usize>,
     local: Vec<usize>,
     /// A child's rows as positions in its parent's front.
@@ -234,6 +239,7 @@ impl Multifrontal {
             d_off: Vec::new(),
             contributions: (0..ns).map(|_| Contribution::default()).collect(),
             front: Vec::new(),
+            prev_front: Vec::new(),
             front_rows: Vec::new(),
             local: vec![usize::MAX; n],
             positions: Vec::new(),
@@ -385,17 +391,27 @@ impl Multifrontal {
                 column[self.local[self.a_row[k]]] += self.scaled[k];
             }
         }
-        // Extend-add the children's Schur complements.
+        // Extend-add the children's Schur complements. The previous front, when it is a
+        // child, left its complement in its own front (`prev_front`, lower triangle of the
+        // trailing block); the others copied theirs out, packed.
         for ci in self.child_ptr[s]..self.child_ptr[s + 1] {
-            let contribution = &self.contributions[self.children[ci]];
+            let c = self.children[ci];
+            let contribution = &self.contributions[c];
             self.positions.clear();
             self.positions
                 .extend(contribution.rows.iter().map(|&r| self.local[r]));
             let len = contribution.rows.len();
+            let in_place = c + 1 == s;
+            let (cm, cp) = (self.fronts[c].m, self.fronts[c].npiv);
             let mut start = 0;
             for b in 0..len {
                 let column = &mut self.front[self.positions[b] * m..];
-                let values = &contribution.values[start..start + len - b];
+                let values = if in_place {
+                    let col = (cp + b) * cm;
+                    &self.prev_front[col + cp + b..col + cm]
+                } else {
+                    &contribution.values[start..start + len - b]
+                };
                 for (&ia, &x) in self.positions[b..].iter().zip(values) {
                     column[ia] += x;
                 }
@@ -428,13 +444,21 @@ impl Multifrontal {
             .extend_from_slice(&self.front_rows[npiv..]);
         contribution.delayed = p - npiv;
         contribution.values.clear();
-        for b in 0..len {
-            let col = (npiv + b) * m;
-            contribution
-                .values
-                .extend_from_slice(&self.front[col + npiv + b..col + m]);
+        // Postorder puts a front's last child right before it: then the complement stays in
+        // this front, which becomes `prev_front`.
+        let in_place = self.parent[s] == Some(s + 1);
+        if !in_place {
+            for b in 0..len {
+                let col = (npiv + b) * m;
+                contribution
+                    .values
+                    .extend_from_slice(&self.front[col + npiv + b..col + m]);
+            }
         }
         self.contributions[s] = contribution;
+        if in_place {
+            std::mem::swap(&mut self.front, &mut self.prev_front);
+        }
         self.delayed_pivots += p - npiv;
         true
     }
@@ -777,7 +801,8 @@ impl Multifrontal {
         // Each front's rows are gathered into a dense vector, solved with its dense columns
         // (contiguous inner loops), and scattered back.
         let local = &mut self.work;
-        // Forward: L y = b, front by front.
+        // Forward, L y = b, front by front, and with each front's pivots final, D z = y on
+        // them (no later front touches a pivot row).
         for f in &self.fronts {
             let rows = &self.rows[f.rows_start..f.rows_start + f.m];
             local.clear();
@@ -793,27 +818,23 @@ impl Multifrontal {
                     *xi -= li * yj;
                 }
             }
-            for (&r, &v) in rows.iter().zip(local.iter()) {
-                x[r] = v;
-            }
-        }
-        // D z = y.
-        for f in &self.fronts {
-            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
             let mut j = 0;
             while j < f.npiv {
                 let off = self.d_off[f.d_start + j];
                 if off == 0.0 {
-                    x[rows[j]] /= self.d_diag[f.d_start + j];
+                    local[j] /= self.d_diag[f.d_start + j];
                     j += 1;
                 } else {
                     let (a, c) = (self.d_diag[f.d_start + j], self.d_diag[f.d_start + j + 1]);
                     let det = a * c - off * off;
-                    let (y1, y2) = (x[rows[j]], x[rows[j + 1]]);
-                    x[rows[j]] = (c * y1 - off * y2) / det;
-                    x[rows[j + 1]] = (a * y2 - off * y1) / det;
+                    let (y1, y2) = (local[j], local[j + 1]);
+                    local[j] = (c * y1 - off * y2) / det;
+                    local[j + 1] = (a * y2 - off * y1) / det;
                     j += 2;
                 }
+            }
+            for (&r, &v) in rows.iter().zip(local.iter()) {
+                x[r] = v;
             }
         }
         // Backward: Lᵀ x = z, fronts in reverse.
