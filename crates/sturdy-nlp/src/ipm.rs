@@ -1489,21 +1489,20 @@ pub(crate) fn solve_inner(
     }
 }
 
-/// Zeroes the multiplier steps of the constraints of fixed variables only: their KKT rows are
-/// `−Δy = −c`, so a violated one would otherwise move its multiplier by its (unchangeable)
-/// violation at every iteration, and with it s_d.
 /// `STURDY_DUMP_KKT=FILE[:K]`: write the KKT matrix of the main solve's K-th factorisation
 /// (default the first) to FILE, in the Matrix Market format. A debugging aid, read once per
 /// solve.
 fn kkt_dump_request() -> Option<(std::path::PathBuf, usize)> {
     let spec = std::env::var("STURDY_DUMP_KKT").ok()?;
-    let (path, k) = match spec.rsplit_once(':') {
-        Some((p, k)) if k.parse::<usize>().is_ok() => (p.to_string(), k.parse().unwrap_or(1)),
-        _ => (spec, 1),
-    };
-    Some((path.into(), k.max(1)))
+    let numbered = spec
+        .rsplit_once(':')
+        .and_then(|(path, k)| Some((path.into(), k.parse::<usize>().ok()?.max(1))));
+    Some(numbered.unwrap_or_else(|| (spec.into(), 1)))
 }
 
+/// Zeroes the multiplier steps of the constraints of fixed variables only: their KKT rows are
+/// `−Δy = −c`, so a violated one would otherwise move its multiplier by its (unchangeable)
+/// violation at every iteration, and with it s_d.
 fn hold_fixed_rows(dy: &mut [f64], row_free: &[bool]) {
     for (d, &free) in dy.iter_mut().zip(row_free) {
         if !free {
