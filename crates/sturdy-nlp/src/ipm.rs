@@ -684,6 +684,12 @@ pub(crate) fn solve_inner(
     let mut lambda_scaled = vec![0.0; m];
     let mut rhs_top = vec![0.0; nw];
     let mut rhs_saved = vec![0.0; nw + m];
+    // The monotone rule's last barrier parameter: once μ is there, the barrier problem is the
+    // NLP to within tol.
+    let final_mu = options.tol / 10.0;
+    // δ_c on the free constraint rows, removed from the search-direction solves in the tail
+    // (see `KktSolver::solve_unregularised`).
+    let mut tail_regularisation = vec![0.0; nw + m];
     let mut c_soc = vec![0.0; m];
     let mut sigma_diag = vec![0.0; nw];
     let (mut alpha_pr, mut alpha_du, mut ls_count) = (0.0, 0.0, 0usize);
@@ -865,9 +871,9 @@ pub(crate) fn solve_inner(
         }
         if !probe {
             while (inf_du / s_d).max(inf_pr).max(compl(mu, &w) / s_c) <= C.kappa_eps * mu
-                && mu > options.tol / 10.0
+                && mu > final_mu
             {
-                mu = (options.tol / 10.0).max((C.kappa_mu * mu).min(mu.powf(C.theta_mu)));
+                mu = final_mu.max((C.kappa_mu * mu).min(mu.powf(C.theta_mu)));
                 filter.clear();
             }
         }
@@ -981,6 +987,15 @@ pub(crate) fn solve_inner(
                 break;
             }
         }
+        // In the tail the step is solved towards the matrix without δ_c (docs/solver.md,
+        // "Regularisation in the tail").
+        let unregularise = delta_c > 0.0 && mu <= final_mu && options.tail_gmres_steps > 0;
+        if unregularise {
+            for i in 0..m {
+                tail_regularisation[nw + i] = if row_free[i] { -delta_c } else { 0.0 };
+            }
+        }
+        let tail = unregularise.then_some(&tail_regularisation[..]);
         if factored && delta_c > 0.0 && !jac_degenerate {
             jac_degenerate = true;
             log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
@@ -999,7 +1014,7 @@ pub(crate) fn solve_inner(
             // centring step (the step's part that is linear in μ).
             let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
             newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, 0.0);
-            kkt.solve(&mut rhs, options.max_refinement_steps);
+            solve_direction(&mut kkt, &mut rhs, options, tail);
             step_aff.copy_from_slice(&rhs[..nw]);
             let sigma = match options.mu_oracle {
                 MuOracle::Probing => {
@@ -1019,7 +1034,7 @@ pub(crate) fn solve_inner(
                 }
                 MuOracle::QualityFunction => {
                     newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, avg);
-                    kkt.solve(&mut rhs, options.max_refinement_steps);
+                    solve_direction(&mut kkt, &mut rhs, options, tail);
                     for i in 0..nw {
                         step_cen[i] = rhs[i] - step_aff[i];
                     }
@@ -1048,7 +1063,7 @@ pub(crate) fn solve_inner(
         rhs_top.copy_from_slice(&rhs[..nw]);
         let rhs_norm = norm_inf(&rhs);
         rhs_saved.copy_from_slice(&rhs);
-        let mut residual = kkt.solve(&mut rhs, options.max_refinement_steps);
+        let mut residual = solve_direction(&mut kkt, &mut rhs, options, tail);
         log::trace!("KKT solve: residual {residual:.2e} of right-hand side {rhs_norm:.2e}");
         // An inaccurate solve (IPOPT's residual_ratio_max): factor again with a stricter pivot
         // threshold, if there is one, and solve again if the inertia is still right.
@@ -1058,7 +1073,7 @@ pub(crate) fn solve_inner(
                 break;
             }
             rhs.copy_from_slice(&rhs_saved);
-            residual = kkt.solve(&mut rhs, options.max_refinement_steps);
+            residual = solve_direction(&mut kkt, &mut rhs, options, tail);
             log::trace!("KKT solve again: residual {residual:.2e}");
         }
         linalg_time += t_la.elapsed().as_secs_f64();
@@ -1216,7 +1231,7 @@ pub(crate) fn solve_inner(
                             rhs[nw + i] = -c_soc[i];
                         }
                         let t = Instant::now();
-                        kkt.solve(&mut rhs, options.max_refinement_steps);
+                        solve_direction(&mut kkt, &mut rhs, options, tail);
                         linalg_time += t.elapsed().as_secs_f64();
                         let alpha_soc = primal_fraction_to_boundary(&w, &rhs[..nw], &bounds, tau);
                         let Ok((f_soc, theta_soc, phi_soc)) =
@@ -1486,6 +1501,25 @@ pub(crate) fn solve_inner(
             second_order_corrections,
         },
         x,
+    }
+}
+
+/// A search-direction solve: with the factor, and in the tail (`tail` holds δ_c's diagonal)
+/// towards the matrix without δ_c. Returns the factored system's residual.
+fn solve_direction(
+    kkt: &mut KktSolver,
+    rhs: &mut [f64],
+    options: &Options,
+    tail: Option<&[f64]>,
+) -> f64 {
+    match tail {
+        Some(removed) => kkt.solve_unregularised(
+            rhs,
+            options.max_refinement_steps,
+            removed,
+            options.tail_gmres_steps,
+        ),
+        None => kkt.solve(rhs, options.max_refinement_steps),
     }
 }
 

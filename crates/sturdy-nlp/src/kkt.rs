@@ -123,6 +123,23 @@ pub struct KktSolver {
     residual: Vec<f64>,
     previous: Vec<f64>,
     factored: bool,
+    gmres: Gmres,
+}
+
+/// Scratch of [`KktSolver::solve_unregularised`], grown on first use: the Krylov basis `V`
+/// (`steps + 1` vectors), the preconditioned directions `Z` (`steps`), the Hessenberg matrix
+/// `H` (column by column, `steps + 1` rows) with its Givens rotations, and work vectors.
+#[derive(Default)]
+struct Gmres {
+    v: Vec<f64>,
+    z: Vec<f64>,
+    h: Vec<f64>,
+    cs: Vec<f64>,
+    sn: Vec<f64>,
+    g: Vec<f64>,
+    y: Vec<f64>,
+    w: Vec<f64>,
+    r: Vec<f64>,
 }
 
 impl KktSolver {
@@ -229,6 +246,7 @@ impl KktSolver {
             residual: vec![0.0; n],
             previous: vec![0.0; n],
             factored: false,
+            gmres: Gmres::default(),
         })
     }
 
@@ -433,6 +451,154 @@ impl KktSolver {
         self.residual = residual;
         self.rhs_copy = b;
         norm
+    }
+
+    /// Solves `(K − diag(removed)) x = rhs`, `K` the factored matrix: first with `K` itself
+    /// ([`KktSolver::solve`], whose residual it returns), then with up to `steps` steps of
+    /// GMRES on `K − diag(removed)`, preconditioned on the right by the factor of `K`, kept if
+    /// they reduce that system's residual (max norm). The interior-point method removes δ_c
+    /// this way in its tail: where the constraint Jacobian is nearly rank-deficient, the
+    /// regularised step leaves `σ² / (σ² + δ_c h)` of the Newton step along a direction of
+    /// singular value σ, and GMRES recovers the few such directions that matter in a few
+    /// steps, while an exactly singular direction (an eigenvalue near 0 of the preconditioned
+    /// matrix) cannot make its polynomial blow up.
+    pub fn solve_unregularised(
+        &mut self,
+        rhs: &mut [f64],
+        refinements: usize,
+        removed: &[f64],
+        steps: usize,
+    ) -> f64 {
+        let residual = self.solve(rhs, refinements);
+        if steps > 0 {
+            // `solve` left the right-hand side in `rhs_copy`.
+            let b = std::mem::take(&mut self.rhs_copy);
+            self.gmres_refine(rhs, &b, removed, steps);
+            self.rhs_copy = b;
+        }
+        residual
+    }
+
+    /// `y = (K − diag(removed)) x`.
+    fn multiply_without(&self, x: &[f64], y: &mut [f64], removed: &[f64]) {
+        self.multiply(x, y);
+        for ((yi, &xi), &d) in y.iter_mut().zip(x).zip(removed) {
+            *yi -= d * xi;
+        }
+    }
+
+    /// GMRES(`steps`) from `x` on `(K − diag(removed)) x = b`, right-preconditioned by the
+    /// factor; `x` is replaced only if the residual's max norm falls.
+    fn gmres_refine(&mut self, x: &mut [f64], b: &[f64], removed: &[f64], steps: usize) {
+        let n = self.n;
+        let mut g = std::mem::take(&mut self.gmres);
+        for (buf, len) in [
+            (&mut g.v, (steps + 1) * n),
+            (&mut g.z, steps * n),
+            (&mut g.h, (steps + 1) * steps),
+            (&mut g.cs, steps),
+            (&mut g.sn, steps),
+            (&mut g.g, steps + 1),
+            (&mut g.y, steps),
+            (&mut g.w, n),
+            (&mut g.r, n),
+        ] {
+            buf.resize(len, 0.0);
+        }
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let max_norm = |a: &[f64]| a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        self.multiply_without(x, &mut g.r, removed);
+        for (ri, bi) in g.r.iter_mut().zip(b) {
+            *ri = bi - *ri;
+        }
+        let start = max_norm(&g.r);
+        // Nothing to do below the target of iterative refinement (1e-10 of the right-hand
+        // side). Once started, the steps go on to 1e-13: the directions they are for hardly
+        // show in the residual (σ small), so stopping at the target leaves them (measured on
+        // the 3D task: 279 iterations against 51).
+        let target = 1e-10 * max_norm(b);
+        let stop = 1e-3 * target;
+        let beta = dot(&g.r, &g.r).sqrt();
+        if start <= target || beta == 0.0 || !beta.is_finite() {
+            self.gmres = g;
+            return;
+        }
+        for (vi, ri) in g.v[..n].iter_mut().zip(&g.r) {
+            *vi = ri / beta;
+        }
+        g.g.fill(0.0);
+        g.g[0] = beta;
+        let rows = steps + 1;
+        let mut done = 0;
+        for j in 0..steps {
+            // z_j = M⁻¹ v_j, w = A z_j, orthogonalised against v_0..v_j (modified Gram-Schmidt).
+            g.z[j * n..(j + 1) * n].copy_from_slice(&g.v[j * n..(j + 1) * n]);
+            let mut zj = std::mem::take(&mut g.z);
+            self.solve_once(&mut zj[j * n..(j + 1) * n]);
+            self.multiply_without(&zj[j * n..(j + 1) * n], &mut g.w, removed);
+            g.z = zj;
+            for i in 0..=j {
+                let hij = dot(&g.w, &g.v[i * n..(i + 1) * n]);
+                g.h[j * rows + i] = hij;
+                for (wk, vk) in g.w.iter_mut().zip(&g.v[i * n..(i + 1) * n]) {
+                    *wk -= hij * vk;
+                }
+            }
+            let next = dot(&g.w, &g.w).sqrt();
+            g.h[j * rows + j + 1] = next;
+            // Apply the earlier rotations to the new column, then one that zeroes h_{j+1,j}.
+            for i in 0..j {
+                let (a, c) = (g.h[j * rows + i], g.h[j * rows + i + 1]);
+                g.h[j * rows + i] = g.cs[i] * a + g.sn[i] * c;
+                g.h[j * rows + i + 1] = -g.sn[i] * a + g.cs[i] * c;
+            }
+            let (a, c) = (g.h[j * rows + j], next);
+            let d = a.hypot(c);
+            if d == 0.0 || !d.is_finite() {
+                break;
+            }
+            g.cs[j] = a / d;
+            g.sn[j] = c / d;
+            g.h[j * rows + j] = d;
+            g.h[j * rows + j + 1] = 0.0;
+            g.g[j + 1] = -g.sn[j] * g.g[j];
+            g.g[j] *= g.cs[j];
+            done = j + 1;
+            if g.g[j + 1].abs() <= stop || next == 0.0 || j + 1 == steps {
+                break;
+            }
+            for (vk, wk) in g.v[(j + 1) * n..(j + 2) * n].iter_mut().zip(&g.w) {
+                *vk = wk / next;
+            }
+        }
+        // y = R⁻¹ g, then the trial x + Z y.
+        for i in (0..done).rev() {
+            let mut t = g.g[i];
+            for l in i + 1..done {
+                t -= g.h[l * rows + i] * g.y[l];
+            }
+            g.y[i] = t / g.h[i * rows + i];
+        }
+        g.w.copy_from_slice(x);
+        for l in 0..done {
+            let yl = g.y[l];
+            for (wi, zi) in g.w.iter_mut().zip(&g.z[l * n..(l + 1) * n]) {
+                *wi += yl * zi;
+            }
+        }
+        self.multiply_without(&g.w, &mut g.r, removed);
+        for (ri, bi) in g.r.iter_mut().zip(b) {
+            *ri = bi - *ri;
+        }
+        let end = max_norm(&g.r);
+        if end < start {
+            x.copy_from_slice(&g.w);
+        }
+        log::trace!(
+            "GMRES towards the unregularised matrix: {done} steps, residual {start:.2e} -> {end:.2e}{}",
+            if end < start { "" } else { " (not taken)" }
+        );
+        self.gmres = g;
     }
 }
 

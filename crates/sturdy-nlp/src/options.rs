@@ -37,6 +37,10 @@ pub struct Options {
     pub nlp_scaling_max_gradient: f64,
     /// Iterative-refinement steps per linear solve.
     pub max_refinement_steps: usize,
+    /// GMRES steps per search-direction solve towards the KKT matrix without δ_c, in the tail
+    /// (δ_c on and μ at the monotone rule's final value, `tol / 10`); 0 turns them off. Not an
+    /// IPOPT option: see docs/solver.md, "Regularisation in the tail".
+    pub tail_gmres_steps: usize,
     /// The KKT factorisation: `Pivoting` (multifrontal with 1x1/2x2 threshold pivoting, as
     /// IPOPT's MA27/MA57; the default), or faer's `Simplicial` or `Supernodal` `LDLᵀ` without
     /// pivoting.
@@ -128,6 +132,7 @@ impl Default for Options {
             warm_start_mult_bound_push: 1e-9,
             nlp_scaling_max_gradient: 100.0,
             max_refinement_steps: 3,
+            tail_gmres_steps: 10,
             linear_solver: crate::Factorization::Pivoting,
             pivtol: 1e-8,
             pivtolmax: 1e-4,

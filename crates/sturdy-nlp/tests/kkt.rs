@@ -393,3 +393,109 @@ fn the_pivoting_factorisation_on_random_indefinite_matrices_with_zero_diagonals(
     }
     println!("worst backward error {worst:e}");
 }
+
+/// `[[H, Jᵀ], [J, 0]]` with two constraint rows `ε` apart (the second is the first plus `ε`
+/// times a random row), and the same rows' factor with −δ_c on the constraint diagonal.
+fn nearly_dependent(
+    rng: &mut Rng,
+    eps: f64,
+    delta_c: f64,
+) -> (KktSolver, DMatrix<f64>, Vec<f64>, usize) {
+    let (nx, nc) = (8, 3);
+    let h = DMatrix::from_fn(
+        nx,
+        nx,
+        |r, c| {
+            if r == c {
+                1.0 + rng.f().abs()
+            } else {
+                0.0
+            }
+        },
+    );
+    let mut j = DMatrix::from_fn(nc, nx, |_, _| rng.f());
+    for c in 0..nx {
+        j[(1, c)] = j[(0, c)] + eps * rng.f();
+    }
+    let (pattern, values, dense) = saddle(&h, &j);
+    let n = nx + nc;
+    let mut kkt = KktSolver::analyze_kkt(n, nx, &pattern, Factorization::Pivoting).unwrap();
+    let removed: Vec<f64> = (0..n)
+        .map(|i| if i < nx { 0.0 } else { -delta_c })
+        .collect();
+    let inertia = kkt.factorize(&values, &removed).unwrap();
+    assert_eq!((inertia.positive, inertia.negative), (nx, nc));
+    (kkt, dense, removed, n)
+}
+
+#[test]
+fn gmres_recovers_the_step_that_the_regularisation_shortens() {
+    // σ_min(J) about 1e-4, δ_c = 1e-6: along the nearly dependent direction the regularised
+    // solve gives σ² / (σ² + δ_c h), about 1e-2, of the exact solution. GMRES on the matrix
+    // without δ_c, preconditioned by the regularised factor, must recover it: the oracle is a
+    // dense LU solve of the unregularised matrix (condition number about 1e8, so agreement to
+    // 1e-6 is what double precision allows).
+    let mut rng = Rng(5);
+    for trial in 0..10 {
+        let (mut kkt, dense, removed, n) = nearly_dependent(&mut rng, 1e-4, 1e-6);
+        let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let exact = dense
+            .clone()
+            .lu()
+            .solve(&nalgebra::DVector::from_vec(b.clone()))
+            .unwrap();
+        let error =
+            |x: &[f64]| (nalgebra::DVector::from_vec(x.to_vec()) - &exact).amax() / exact.amax();
+        let mut regularised = b.clone();
+        kkt.solve(&mut regularised, 3);
+        let mut refined = b.clone();
+        kkt.solve_unregularised(&mut refined, 3, &removed, 10);
+        assert!(
+            error(&regularised) > 0.5,
+            "trial {trial}: the test is too easy"
+        );
+        assert!(
+            error(&refined) < 1e-6,
+            "trial {trial}: error {:e}",
+            error(&refined)
+        );
+        // Without steps it is the plain solve.
+        let mut none = b.clone();
+        kkt.solve_unregularised(&mut none, 3, &removed, 0);
+        assert_eq!(none, regularised);
+    }
+}
+
+#[test]
+fn gmres_does_not_blow_up_on_an_exactly_singular_matrix() {
+    // Two identical constraint rows: without δ_c the matrix is singular, and a right-hand side
+    // with a component along its null space has no solution. The refinement may not make the
+    // step explode trying: it keeps the regularised solution unless the residual falls.
+    let mut rng = Rng(9);
+    for trial in 0..10 {
+        let (mut kkt, dense, removed, n) = nearly_dependent(&mut rng, 0.0, 1e-8);
+        let b: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let residual = |x: &[f64]| {
+            (&dense * nalgebra::DVector::from_vec(x.to_vec())
+                - nalgebra::DVector::from_vec(b.clone()))
+            .amax()
+        };
+        let mut regularised = b.clone();
+        kkt.solve(&mut regularised, 3);
+        let mut refined = b.clone();
+        kkt.solve_unregularised(&mut refined, 3, &removed, 10);
+        let size = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(
+            residual(&refined) <= residual(&regularised),
+            "trial {trial}: residual {:e} against {:e}",
+            residual(&refined),
+            residual(&regularised)
+        );
+        assert!(
+            size(&refined) <= 10.0 * size(&regularised),
+            "trial {trial}: |x| {:e} against {:e}",
+            size(&refined),
+            size(&regularised)
+        );
+    }
+}
