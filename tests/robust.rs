@@ -50,7 +50,9 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
         );
     }
     assert_eq!(out.stages.len(), 3, "{name}: three stages");
-    assert!(out.converged(), "{name}: {:?}", out.status);
+    for s in &out.stages {
+        assert_eq!(s.status, "Optimal", "{name} [{}]", s.name);
+    }
     let v = verify(&task, &out.trajectory);
     assert!(v.dynamics < 1e-6 && v.defect < 1e-6, "{name}: {v:?}");
     assert!(v.friction < 1e-6 && v.torque < 1e-6, "{name}: {v:?}");

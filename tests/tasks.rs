@@ -17,8 +17,8 @@ fn q(task: &ResolvedTask, tr: &Trajectory, joint: &str, k: usize) -> f64 {
     tr.q[k][i]
 }
 
-/// Solves and checks everything the verifier measures; returns the trajectory.
-fn solve_and_check(name: &str, optimal: bool) -> (ResolvedTask, Trajectory) {
+/// Solves to `Optimal` and checks everything the verifier measures; returns the trajectory.
+fn solve_and_check(name: &str) -> (ResolvedTask, Trajectory) {
     let task = task(name);
     let out = solve_task(&task).unwrap();
     let stage = &out.stages[0];
@@ -26,11 +26,7 @@ fn solve_and_check(name: &str, optimal: bool) -> (ResolvedTask, Trajectory) {
         "{name}: {} after {} iterations, objective {:.6e}",
         stage.status, stage.iterations, stage.objective
     );
-    if optimal {
-        assert_eq!(out.status, Status::Optimal, "{name}");
-    } else {
-        assert!(out.converged(), "{name}: {:?}", out.status);
-    }
+    assert_eq!(out.status, Status::Optimal, "{name}");
     let v = verify(&task, &out.trajectory);
     println!("{name}: {v:?}");
     assert!(
@@ -66,7 +62,7 @@ fn solve_and_check(name: &str, optimal: bool) -> (ResolvedTask, Trajectory) {
 
 #[test]
 fn cartpole_swingup_reaches_upright() {
-    let (task, tr) = solve_and_check("cartpole_swingup", true);
+    let (task, tr) = solve_and_check("cartpole_swingup");
     let n = tr.t.len() - 1;
     assert!((q(&task, &tr, "cart", n) - 1.0).abs() < 1e-8);
     assert!(q(&task, &tr, "pole", n).abs() < 1e-8);
@@ -77,7 +73,7 @@ fn cartpole_swingup_reaches_upright() {
 
 #[test]
 fn stand_shift_moves_the_upper_body_six_centimetres() {
-    let (task, tr) = solve_and_check("stand_shift", false);
+    let (task, tr) = solve_and_check("stand_shift");
     let n = tr.t.len() - 1;
     let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
     assert!((dx - 0.06).abs() < 1e-6, "upper body moved {dx}");
@@ -99,7 +95,7 @@ fn stand_shift_moves_the_upper_body_six_centimetres() {
 
 #[test]
 fn walk_2m_5steps_covers_two_metres_in_five_steps() {
-    let (task, tr) = solve_and_check("walk_2m_5steps", true);
+    let (task, tr) = solve_and_check("walk_2m_5steps");
     let n = tr.t.len() - 1;
     let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
     assert!((dx - 2.0).abs() < 1e-6, "covered {dx} m");
@@ -188,7 +184,7 @@ fn sturdy_solve_writes_results_and_plots() {
 
 #[test]
 fn walk_1p5m_ds30_walks_with_long_double_stance() {
-    let (task, tr) = solve_and_check("walk_1p5m_ds30", true);
+    let (task, tr) = solve_and_check("walk_1p5m_ds30");
     let n = tr.t.len() - 1;
     let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
     assert!((dx - 1.5).abs() < 1e-6, "covered {dx} m");
@@ -212,7 +208,7 @@ fn walk_1p5m_ds30_walks_with_long_double_stance() {
 
 #[test]
 fn biped3d_shifts_its_weight_sideways() {
-    let (task, tr) = solve_and_check("biped3d_weight_shift", false);
+    let (task, tr) = solve_and_check("biped3d_weight_shift");
     assert_eq!(task.force_dim(), 3);
     let n = tr.t.len() - 1;
     let dy = q(&task, &tr, "base_y", n) - q(&task, &tr, "base_y", 0);

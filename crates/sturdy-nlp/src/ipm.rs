@@ -987,9 +987,13 @@ pub(crate) fn solve_inner(
                 break;
             }
         }
-        // In the tail the step is solved towards the matrix without δ_c (docs/solver.md,
-        // "Regularisation in the tail").
-        let unregularise = delta_c > 0.0 && mu <= final_mu && options.tail_gmres_steps > 0;
+        // In the tail (μ at its final value, and the last step taken in full at its first
+        // trial: the local regime, where the Newton step is to be trusted) the step is solved
+        // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
+        // Without the second condition, walking re-plans that creep with short steps at the
+        // final μ got the unregularised steps too, and several ran into the iteration limit.
+        let in_tail = mu <= final_mu && alpha_pr >= 1.0 && ls_count <= 1;
+        let unregularise = delta_c > 0.0 && in_tail && options.tail_gmres_steps > 0;
         if unregularise {
             for i in 0..m {
                 tail_regularisation[nw + i] = if row_free[i] { -delta_c } else { 0.0 };
