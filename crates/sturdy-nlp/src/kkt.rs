@@ -532,11 +532,10 @@ impl KktSolver {
         let mut done = 0;
         for j in 0..steps {
             // z_j = M⁻¹ v_j, w = A z_j, orthogonalised against v_0..v_j (modified Gram-Schmidt).
-            g.z[j * n..(j + 1) * n].copy_from_slice(&g.v[j * n..(j + 1) * n]);
-            let mut zj = std::mem::take(&mut g.z);
-            self.solve_once(&mut zj[j * n..(j + 1) * n]);
-            self.multiply_without(&zj[j * n..(j + 1) * n], &mut g.w, removed);
-            g.z = zj;
+            let zj = j * n..(j + 1) * n;
+            g.z[zj.clone()].copy_from_slice(&g.v[zj.clone()]);
+            self.solve_once(&mut g.z[zj.clone()]);
+            self.multiply_without(&g.z[zj], &mut g.w, removed);
             for i in 0..=j {
                 let hij = dot(&g.w, &g.v[i * n..(i + 1) * n]);
                 g.h[j * rows + i] = hij;

@@ -50,7 +50,7 @@ struct FrontFactor {
 /// What a front passes to its parent: the rows of its Schur complement (the delayed pivots
 /// first) and the complement's lower triangle, packed by columns (column `b` holds rows
 /// `b..len`). The values stay empty when the parent is the next front: it reads them from the
-/// child's front ([`Multifrontal::factorize`] keeps it as `prev_front`).
+/// child's front, which the factorisation keeps as `prev_front`.
 #[derive(Default)]
 struct Contribution {
     rows: Vec<usize>,

@@ -38,8 +38,9 @@ pub struct Options {
     /// Iterative-refinement steps per linear solve.
     pub max_refinement_steps: usize,
     /// GMRES steps per search-direction solve towards the KKT matrix without δ_c, in the tail
-    /// (δ_c on and μ at the monotone rule's final value, `tol / 10`); 0 turns them off. Not an
-    /// IPOPT option: see docs/solver.md, "Regularisation in the tail".
+    /// (δ_c on, μ at the monotone rule's final value `tol / 10`, and the last step taken in
+    /// full at its first trial); 0 turns them off. Not an IPOPT option: see docs/solver.md,
+    /// "Regularisation in the tail".
     pub tail_gmres_steps: usize,
     /// The KKT factorisation: `Pivoting` (multifrontal with 1x1/2x2 threshold pivoting, as
     /// IPOPT's MA27/MA57; the default), or faer's `Simplicial` or `Supernodal` `LDLᵀ` without
