@@ -5,8 +5,8 @@ use crate::solve::default_out;
 use std::path::PathBuf;
 use sturdy_nlp::Backend;
 use sturdy_task::{
-    largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, write_files,
-    Push, PushDuration, ResultFile, Strategy,
+    largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, verify,
+    write_files, Push, PushDuration, ResultFile, Strategy,
 };
 
 /// The arguments of `sturdy disturb`.
@@ -196,6 +196,11 @@ pub fn run(args: Args) -> Result<bool, String> {
         crate::plots::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
     );
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let check = verify(&replanned.task, &replanned.outcome.trajectory);
+    println!(
+        "check of the re-plan (f64 dynamics, push included): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
+        check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
+    );
     println!("results in {}:", dir.display());
     for w in &written {
         println!("  {}", w.display());

@@ -4,13 +4,16 @@
 use crate::guess::Trajectory;
 use crate::resolve::ResolvedTask;
 use crate::schema::{Condition, Scheme};
-use sturdy_dynamics::{forward_kinematics, frame_jacobian, frame_placement, rnea, Data};
+use sturdy_dynamics::{
+    com_jacobian, forward_kinematics, frame_jacobian, frame_placement, rnea, Data,
+};
 use sturdy_spatial::Vec3;
 
 /// The worst violations found (all in SI units; 0 is perfect).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Verification {
-    /// Largest |RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c| over knots and coordinates (N or N m).
+    /// Largest |RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c − J_comᵀ κ| over knots and coordinates (N or
+    /// N m), with a re-plan's push κ (Eq 37).
     pub dynamics: f64,
     /// Largest trapezoidal defect of q and of v.
     pub defect: f64,
@@ -66,12 +69,14 @@ fn point_position(task: &ResolvedTask, data: &Data<f64>, c: usize) -> Vec3<f64> 
 type PointValues<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a [f64]);
 
 /// Checks one collocation point (a knot or a midpoint) with the contacts in stance given by
-/// `in_stance`: the dynamics residual with the contact forces through the frame Jacobians,
-/// heights, friction cones, force signs, and the limits. Returns the contact positions.
+/// `in_stance` and the CoM push `push` (empty when there is none): the dynamics residual with
+/// the contact forces through the frame Jacobians, heights, friction cones, force signs, and
+/// the limits. Returns the contact positions.
 fn check_point(
     task: &ResolvedTask,
     data: &mut Data<f64>,
     (q, v, a, u, l): PointValues,
+    push: &[f64],
     in_stance: &dyn Fn(usize) -> bool,
     r: &mut Verification,
 ) -> Vec<Vec3<f64>> {
@@ -81,6 +86,19 @@ fn check_point(
     let mut res = rnea(model, data, q, v, a).to_vec();
     for (i, &d) in task.actuated.iter().enumerate() {
         res[d] -= u[i];
+    }
+    if push.iter().any(|&x| x != 0.0) {
+        let mut j = vec![0.0; 3 * nv];
+        com_jacobian(model, data, q, &mut j);
+        // κ's components are (x, z) planar and (x, y, z) in 3D.
+        let rows: &[usize] = if push.len() == 2 { &[0, 2] } else { &[0, 1, 2] };
+        for (col, x) in res.iter_mut().enumerate() {
+            *x -= rows
+                .iter()
+                .zip(push)
+                .map(|(&row, &k)| j[row * nv + col] * k)
+                .sum::<f64>();
+        }
     }
     forward_kinematics(model, data, q);
     let mut positions = Vec::with_capacity(task.contacts.len());
@@ -163,6 +181,12 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
     let nv = model.nv;
     let mut r = Verification::default();
     let stance = |c: usize, k: usize| task.schedule.in_stance(c, k);
+    let push = |k: usize| -> Vec<f64> {
+        task.replan
+            .as_ref()
+            .map(|r| r.push[k].clone())
+            .unwrap_or_default()
+    };
     let positions: Vec<Vec<Vec3<f64>>> = (0..n)
         .map(|k| {
             let point = (
@@ -172,7 +196,7 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
                 &tr.u[k][..],
                 &tr.lambda[k][..],
             );
-            check_point(task, &mut data, point, &|c| stance(c, k), &mut r)
+            check_point(task, &mut data, point, &push(k), &|c| stance(c, k), &mut r)
         })
         .collect();
     for k in 0..n - 1 {
@@ -226,7 +250,10 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
                 &m.u[k][..],
                 &m.lambda[k][..],
             );
-            let pm = check_point(task, &mut data, point, &both, &mut r);
+            // A push held over an interval acts at its midpoint too (as in the transcription).
+            let (p0, p1) = (push(k), push(k + 1));
+            let mid_push: Vec<f64> = p0.iter().zip(&p1).map(|(a, b)| 0.5 * (a + b)).collect();
+            let pm = check_point(task, &mut data, point, &mid_push, &both, &mut r);
             for c in (0..task.contacts.len()).filter(|&c| both(c)) {
                 r.stance_drift = r
                     .stance_drift

@@ -1,8 +1,9 @@
-//! Which contact rows the transcription states for the standing task. The second point's
-//! height at the final knot follows from the other rows only when the task is at rest at both
-//! ends under the trapezoidal scheme (docs/tasks.md); it is left out then, and only then. That
-//! the dropped heights still come out zero is checked on the solved task by the f64 verifier
-//! (tests/tasks.rs checks every stance point at every knot).
+//! Which contact rows the transcription states for the standing task. The final knot's
+//! position rows of points in stance throughout (heights at the last knot, holds over the last
+//! interval) follow, nearly, from the other rows only when the task is at rest at both ends
+//! under the trapezoidal scheme (docs/tasks.md); they are left out then, and only then. That
+//! the dropped rows still come out zero to well within 1e-6 m is checked on the solved task by
+//! the f64 verifier (tests/tasks.rs checks every stance point at every knot).
 
 fn standing(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
     let path =
@@ -24,22 +25,33 @@ fn knots(task: &sturdy_task::ResolvedTask, term: &str) -> usize {
 }
 
 #[test]
-fn the_final_toe_heights_are_left_out_only_where_the_rest_implies_them() {
+fn the_final_position_rows_are_left_out_only_where_the_rest_implies_them() {
     let n = 51;
+    let heights = [
+        "l_heel.height",
+        "r_heel.height",
+        "l_toe.height",
+        "r_toe.height",
+    ];
+    let holds = ["l_heel.hold_x", "r_heel.hold_x"];
     let stand = standing(|_| {});
     assert_eq!(stand.times.len(), n);
-    for heel in ["l_heel.height", "r_heel.height"] {
-        assert_eq!(knots(&stand, heel), n, "{heel}");
+    for term in heights {
+        assert_eq!(knots(&stand, term), n - 1, "{term}");
     }
-    for toe in ["l_toe.height", "r_toe.height"] {
-        assert_eq!(knots(&stand, toe), n - 1, "{toe}");
+    for term in holds {
+        assert_eq!(knots(&stand, term), n - 2, "{term}");
     }
-    // Not at rest at the end, or another scheme: the implication fails, all rows stay.
+    // Not at rest at one of the ends, or another scheme: the implication fails, all rows stay.
     let moving = standing(|t| t.final_.at_rest = false);
+    let started = standing(|t| t.initial.at_rest = false);
     let second_order = standing(|t| t.scheme = sturdy_task::Scheme::SecondOrderTrapezoidal);
-    for task in [&moving, &second_order] {
-        for toe in ["l_toe.height", "r_toe.height"] {
-            assert_eq!(knots(task, toe), n, "{toe}");
+    for task in [&moving, &started, &second_order] {
+        for term in heights {
+            assert_eq!(knots(task, term), n, "{term}");
+        }
+        for term in holds {
+            assert_eq!(knots(task, term), n - 1, "{term}");
         }
     }
 }
