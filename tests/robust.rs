@@ -189,6 +189,73 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
     assert!(r1.iter().all(|x| x.abs() < 1e-6), "{r1:?}");
 }
 
+/// The largest push as one NLP (its magnitude a variable, maximised; Table I's cross-check),
+/// on the walk, held from knot 16 (single stance) on: from a handled push it ends `Optimal`
+/// above its start, its re-plan passes the f64 verifier with the push included, and twice that
+/// push is not handled.
+#[test]
+fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
+    use sturdy_task::{largest_push_nlp, reject, Push, PushDuration, Strategy};
+    let task = task("walk_2m_5steps");
+    let reference = solve_task(&task).unwrap().trajectory;
+    let k0 = 16;
+    // The reference's SUF direction there (docs/results.md, Table I).
+    let norm = (0.97f64.powi(2) + 0.26f64.powi(2)).sqrt();
+    let direction = [-0.97 / norm, 0.26 / norm];
+    let push = |magnitude: f64| Push {
+        knot: k0,
+        force: direction.iter().map(|d| d * magnitude).collect(),
+        duration: PushDuration::Held,
+    };
+    let backend = sturdy_nlp::Backend::default();
+    let start = 300.0;
+    let handled = reject(
+        &task,
+        &reference,
+        &push(start),
+        Strategy::NonRobust,
+        backend,
+    )
+    .unwrap();
+    assert!(handled.rejection.rejected(), "{:?}", handled.outcome.status);
+    let nlp = largest_push_nlp(
+        &task,
+        &reference,
+        &handled.outcome.trajectory,
+        k0,
+        &direction,
+        PushDuration::Held,
+        Strategy::NonRobust,
+        start,
+        backend,
+    )
+    .unwrap();
+    println!("largest push as one NLP: {nlp:?}");
+    assert_eq!(nlp.status, "Optimal");
+    assert!(nlp.magnitude > start, "{} N", nlp.magnitude);
+    let (sub, trajectory) = nlp.replan.as_ref().unwrap();
+    let v = verify(sub, trajectory);
+    assert!(
+        v.dynamics < 1e-6
+            && v.defect < 1e-6
+            && v.stance_height < 1e-6
+            && v.stance_drift < 1e-6
+            && v.friction < 1e-6
+            && v.torque < 1e-6
+            && v.conditions < 1e-6,
+        "{v:?}"
+    );
+    let beyond = reject(
+        &task,
+        &reference,
+        &push(2.0 * nlp.magnitude),
+        Strategy::NonRobust,
+        backend,
+    )
+    .unwrap();
+    assert!(!beyond.rejection.rejected(), "{:?}", beyond.outcome.status);
+}
+
 #[test]
 fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
     robust_beats_non_robust("walk_2m_5steps_robust");

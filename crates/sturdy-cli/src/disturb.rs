@@ -144,6 +144,27 @@ pub fn run(args: Args) -> Result<bool, String> {
                 "; the failure there is not a proof of infeasibility"
             }
         );
+        if let Some(nlp) = &found.nlp {
+            println!(
+                "as one NLP (push magnitude maximised, from {:.1} N): {} after {} iterations, {:.1} N{}",
+                found.rejected,
+                nlp.status,
+                nlp.iterations,
+                nlp.magnitude,
+                if nlp.status == "Optimal" && nlp.magnitude > found.failed {
+                    "; above the bisection's first failure, which was the solver's"
+                } else {
+                    ""
+                }
+            );
+            if let Some((sub, trajectory)) = &nlp.replan {
+                let check = verify(sub, trajectory);
+                println!(
+                    "check of its re-plan (f64 dynamics, push of {:.1} N included): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
+                    nlp.magnitude, check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
+                );
+            }
+        }
         let json = serde_json::json!({
             "task": task.task.name, "knot": args.knot, "time": task.times[args.knot],
             "direction": direction, "duration": duration, "strategy": strategy,

@@ -5,11 +5,15 @@
 
 use crate::error::TaskError;
 use crate::guess::{RobustKnots, Trajectory};
-use crate::resolve::{Replan, ResolvedCondition, ResolvedTask};
+use crate::resolve::{MaximisePush, Replan, ResolvedCondition, ResolvedTask};
 use crate::schema::{Condition, Robustness};
-use crate::solve::{robustness_metric, solve_stage, warm_options, Outcome, StageReport};
+use crate::solve::{
+    extract, robustness_metric, solve_nlp, solve_stage, warm_options, Outcome, StageReport,
+};
+use crate::transcribe::transcribe;
 use serde::{Deserialize, Serialize};
 use sturdy_nlp::Backend;
+use sturdy_nlp::Problem;
 
 /// How long the push lasts (the thesis does not say).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -114,6 +118,7 @@ pub fn replan_task(
             .collect(),
         first_torques: reference.u[k0].clone(),
         first_velocities: reference.v[k0].clone(),
+        maximise: None,
     });
     match strategy {
         Strategy::NonRobust => sub.task.robustness = None,
@@ -254,6 +259,27 @@ pub struct BisectionStep {
     pub iterations: usize,
 }
 
+/// The largest push as one NLP: the re-plan with the push's magnitude `α` a variable and
+/// `−w α` added to its objective, started from the bisection's largest handled push.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PushNlp {
+    /// Solver status. At `Optimal`, `magnitude` is a local maximum of the push the re-plan
+    /// handles (up to where the rest of the objective's slope in α reaches `weight`).
+    pub status: String,
+    /// The push magnitude at the last iterate (N).
+    pub magnitude: f64,
+    /// The weight `w` (per N).
+    pub weight: f64,
+    /// Iterations.
+    pub iterations: usize,
+    /// The last iterate's constraint violation.
+    pub constraint_violation: f64,
+    /// The re-plan at the last iterate, as a re-plan of a push of `magnitude` N (its task and
+    /// trajectory: for [`crate::verify`] and for writing results).
+    #[serde(skip)]
+    pub replan: Option<(ResolvedTask, Trajectory)>,
+}
+
 /// The largest push.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LargestPush {
@@ -266,6 +292,9 @@ pub struct LargestPush {
     pub failure_is_infeasibility: bool,
     /// Every step, in order.
     pub steps: Vec<BisectionStep>,
+    /// The cross-check: the largest push as one NLP ([`largest_push_nlp`]), from the
+    /// largest handled push; None when no push was handled.
+    pub nlp: Option<PushNlp>,
 }
 
 /// The largest push along `direction` (unit) at `knot` that the re-plan still handles, by
@@ -284,13 +313,19 @@ pub fn largest_push(
     backend: Backend,
 ) -> Result<LargestPush, TaskError> {
     let mut steps = Vec::new();
+    // The re-planned trajectory of the largest push handled so far: the NLP's start.
+    let mut best: Option<Trajectory> = None;
     let mut attempt = |magnitude: f64| -> Result<(bool, String), TaskError> {
         let push = Push {
             knot,
             force: direction.iter().map(|d| d * magnitude).collect(),
             duration,
         };
-        let r = reject(task, reference, &push, strategy, backend)?.rejection;
+        let replanned = reject(task, reference, &push, strategy, backend)?;
+        let r = replanned.rejection;
+        if r.rejected() {
+            best = Some(replanned.outcome.trajectory);
+        }
         log::info!(
             "push {magnitude:.1} N: {} after {} iterations",
             r.stage.status,
@@ -325,10 +360,90 @@ pub fn largest_push(
             infeasible = status == "LocallyInfeasible";
         }
     }
+    let nlp = match best {
+        Some(start) if lo > 0.0 => Some(largest_push_nlp(
+            task, reference, &start, knot, direction, duration, strategy, lo, backend,
+        )?),
+        _ => None,
+    };
     Ok(LargestPush {
         rejected: lo,
         failed: hi,
         failure_is_infeasibility: infeasible,
         steps,
+        nlp,
+    })
+}
+
+/// The largest push along `direction` (unit) at `knot` as one NLP: the re-plan of Eq 37 with
+/// the magnitude `α` a variable, maximised. The objective is the re-plan's plus `−w α`, with
+/// `w` such that `w · start` is 1e4 times the re-plan's objective at `start`: the rest of the
+/// objective only picks among the motions that handle the largest push, unless its slope in α
+/// reaches `w` first. Started from `start_trajectory`, the re-plan of a push of `start` N that
+/// succeeded (the bisection's largest). Where it ends `Optimal`, its `α` is a local maximum:
+/// a bisection failure below it was the solver's, not an infeasibility.
+#[allow(clippy::too_many_arguments)]
+pub fn largest_push_nlp(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    start_trajectory: &Trajectory,
+    knot: usize,
+    direction: &[f64],
+    duration: PushDuration,
+    strategy: Strategy,
+    start: f64,
+    backend: Backend,
+) -> Result<PushNlp, TaskError> {
+    let unit = Push {
+        knot,
+        force: direction.to_vec(),
+        duration,
+    };
+    let mut sub = replan_task(task, reference, &unit, strategy)?;
+    // The re-plan's own objective at the start, for the weight.
+    let objective = {
+        let mut at_start = sub.clone();
+        if let Some(r) = at_start.replan.as_mut() {
+            r.push
+                .iter_mut()
+                .for_each(|p| p.iter_mut().for_each(|x| *x *= start));
+        }
+        let (tr, _) = transcribe(&at_start, start_trajectory);
+        let mut nlp = tr.build();
+        let mut x0 = vec![0.0; Problem::num_variables(&nlp)];
+        nlp.initial_point(&mut x0);
+        nlp.objective(&x0).unwrap_or(1.0)
+    };
+    let weight = 1e4 * objective.abs().max(1.0) / start.max(1.0);
+    if let Some(r) = sub.replan.as_mut() {
+        r.maximise = Some(MaximisePush { weight, start });
+    }
+    let options = warm_options(&sub, sub.task.robustness.as_ref());
+    let (nlp, blocks, sol, stage) =
+        solve_nlp(&sub, start_trajectory, "largest_push", &options, backend);
+    let magnitude = blocks
+        .push_magnitude
+        .map(|b| sol.x[nlp.layout().range(0, b)][0])
+        .unwrap_or(f64::NAN);
+    let trajectory = extract(&nlp, &blocks, &sol.x, &sub);
+    let mut at_magnitude = sub;
+    if let Some(r) = at_magnitude.replan.as_mut() {
+        r.maximise = None;
+        r.push
+            .iter_mut()
+            .for_each(|p| p.iter_mut().for_each(|x| *x *= magnitude));
+    }
+    log::info!(
+        "largest push as one NLP: {} after {} iterations, {magnitude:.1} N",
+        stage.status,
+        stage.iterations
+    );
+    Ok(PushNlp {
+        status: stage.status,
+        magnitude,
+        weight,
+        iterations: stage.iterations,
+        constraint_violation: stage.constraint_violation,
+        replan: Some((at_magnitude, trajectory)),
     })
 }

@@ -32,12 +32,14 @@ mod transcribe;
 mod verify;
 
 pub use disturb::{
-    largest_push, reject, replan_task, BisectionStep, LargestPush, Push, PushDuration, Rejection,
-    Replanned, Strategy,
+    largest_push, largest_push_nlp, reject, replan_task, BisectionStep, LargestPush, Push,
+    PushDuration, PushNlp, Rejection, Replanned, Strategy,
 };
 pub use error::{closest, TaskError};
 pub use guess::{initial_guess, RobustKnots, Trajectory};
-pub use resolve::{load_task, parse_task, resolve, Replan, ResolvedCondition, ResolvedTask};
+pub use resolve::{
+    load_task, parse_task, resolve, MaximisePush, Replan, ResolvedCondition, ResolvedTask,
+};
 pub use results::{
     read_trajectory, write_files, Columns, Named, ResolvedBounds, ResultFile, RobotInfo,
     RobustnessColumns,

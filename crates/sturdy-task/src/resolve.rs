@@ -70,6 +70,20 @@ pub struct Replan {
     pub first_torques: Vec<f64>,
     /// The velocities at the first knot (Eq 37c).
     pub first_velocities: Vec<f64>,
+    /// Whether the push's magnitude is a decision variable to maximise (the largest push the
+    /// re-plan handles, as one NLP): `push` then holds the push per knot for a magnitude of
+    /// 1 N.
+    pub maximise: Option<MaximisePush>,
+}
+
+/// The push magnitude `α` as a variable (one per knot, held equal): the objective gains `−w α`,
+/// and the dynamics carry `α · κ̂_k` for the unit push pattern `κ̂_k` of [`Replan::push`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaximisePush {
+    /// The weight `w` of `−w α` (per N).
+    pub weight: f64,
+    /// The starting magnitude (N).
+    pub start: f64,
 }
 
 impl ResolvedTask {

@@ -149,6 +149,19 @@ pub(crate) fn solve_stage(
     options: &sturdy_nlp::Options,
     backend: Backend,
 ) -> (Status, Trajectory, StageReport) {
+    let (nlp, blocks, sol, stage) = solve_nlp(task, guess, name, options, backend);
+    let trajectory = extract(&nlp, &blocks, &sol.x, task);
+    (sol.status, trajectory, stage)
+}
+
+/// [`solve_stage`] without the extraction: the NLP, its blocks, the solution and the report.
+pub(crate) fn solve_nlp(
+    task: &ResolvedTask,
+    guess: &Trajectory,
+    name: &str,
+    options: &sturdy_nlp::Options,
+    backend: Backend,
+) -> (TrajectoryNlp, Blocks, Solution, StageReport) {
     let t0 = Instant::now();
     let (tr, blocks) = transcribe(task, guess);
     let mut nlp = tr.build();
@@ -172,7 +185,6 @@ pub(crate) fn solve_stage(
         }
     }
     let sol: Solution = solve_with_backend(&mut nlp, options, backend);
-    let trajectory = extract(&nlp, &blocks, &sol.x, task);
     let stage = StageReport {
         name: name.into(),
         status: format!("{:?}", sol.status),
@@ -188,7 +200,7 @@ pub(crate) fn solve_stage(
         linalg_time: sol.stats.linalg_time,
         factorizations: sol.stats.factorizations,
     };
-    (sol.status, trajectory, stage)
+    (nlp, blocks, sol, stage)
 }
 
 /// The exact robustness metric (Eq 30 without smoothing, a cone program per knot) along a

@@ -24,6 +24,8 @@ pub struct Blocks {
     pub mid: Option<PointBlocks>,
     /// The robustness term's blocks (Eq 28), where the task has one.
     pub robust: Option<RobustBlocks>,
+    /// A re-plan's push magnitude `α` (N), where it is maximised ([`crate::MaximisePush`]).
+    pub push_magnitude: Option<Block>,
 }
 
 /// The robustness term's blocks at each knot.
@@ -87,17 +89,20 @@ pub fn transcribe(
             slack: tr.add_block("slack", 1),
         }
     });
+    let maximise = task.replan.as_ref().and_then(|r| r.maximise);
+    let push_magnitude = maximise.map(|_| tr.add_block("push_magnitude", 1));
     let blocks = Blocks {
         knot: PointBlocks { q, v, a, u, lambda },
         mid,
         robust,
+        push_magnitude,
     };
     let all: Vec<usize> = (0..n).collect();
     let intervals: Vec<usize> = (0..n - 1).collect();
     let zeros = |m: usize| (vec![0.0; m], vec![0.0; m]);
 
     // Dynamics: RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c = 0 (or a = ABA(q, v, u, λ)) at every knot.
-    let dynamics = dynamics_term(&mut tr, task, blocks.knot, "dynamics");
+    let dynamics = dynamics_term(&mut tr, task, blocks.knot, push_magnitude, "dynamics");
     let push = |k: usize| {
         task.replan
             .as_ref()
@@ -106,7 +111,7 @@ pub fn transcribe(
     };
     tr.add_constraints(dynamics, &all, push, |_| zeros(nv));
     if let Some(m) = mid {
-        let dynamics = dynamics_term(&mut tr, task, m, "dynamics_mid");
+        let dynamics = dynamics_term(&mut tr, task, m, push_magnitude, "dynamics_mid");
         // A push held over an interval acts at its midpoint too.
         let mid_push = |k: usize| {
             task.replan
@@ -121,6 +126,29 @@ pub fn transcribe(
                 .unwrap_or_default()
         };
         tr.add_constraints(dynamics, &intervals, mid_push, |_| zeros(nv));
+    }
+    // The largest push as one NLP: α >= 0, one value for the whole re-plan, −w α in the
+    // objective.
+    if let (Some(pm), Some(mp)) = (push_magnitude, maximise) {
+        for k in 0..n {
+            tr.set_bounds(pm, k, &[0.0], &[f64::INFINITY]);
+            tr.set_guess(pm, k, &[mp.start]);
+        }
+        let constant = tr.add_term(hold_difference(
+            "push_magnitude.constant",
+            tr.layout(),
+            pm,
+            |x| x.to_vec(),
+        ));
+        tr.add_constraints(constant, &intervals, |_| vec![], |_| zeros(1));
+        let gain = tr.add_term(Term::trace(
+            "push_magnitude",
+            tr.layout(),
+            &[(0, pm)],
+            0,
+            |b, _| vec![b[0][0]],
+        ));
+        tr.add_cost(gain, &[0], |_| vec![], |_| -mp.weight);
     }
 
     // Collocation defects: trapezoidal (Eq 5), second-order trapezoidal, or Hermite-Simpson.
@@ -269,10 +297,9 @@ pub fn transcribe(
 }
 
 /// Removes the final knot's position rows (heights, and holds over the last interval) of the
-/// contact points in stance throughout, from a first knot whose velocities are fixed (a task at
-/// rest at its start, or a re-plan) to a final knot at rest, under the trapezoidal rule: the
-/// other rows imply them, nearly, and kept they make the constraint Jacobian numerically
-/// rank-deficient.
+/// contact points in stance throughout a task at rest at both ends, under the trapezoidal
+/// rule: the other rows imply them, nearly, and kept they make the constraint Jacobian
+/// numerically rank-deficient.
 ///
 /// Why they are implied: summing the q defects (Eq 5) with alternating signs cancels every
 /// interior velocity, Σ_k (−1)^k (q_{k+1} − q_k) = h/2 (v_0 ± v_N), so with v_0 and v_N fixed
@@ -283,25 +310,30 @@ pub fn transcribe(
 /// singular values between 1.2e-13 and 7.4e-9, in modes that alternate from knot to knot over
 /// the holds, heights and q defects (an SVD of the exported NLP). Solvers then creep: IPOPT
 /// took 171 iterations to `Acceptable` with the planar pitch's row and 140 to `Optimal` without
-/// it; sturdy's robust 3D stage crept at μ = 2.5e-9 for 232 iterations, and standing re-plans
-/// took up to 1600 iterations or hit the cap (docs/solver.md, "Regularisation in the tail").
+/// it; sturdy's robust 3D stage crept at μ = 2.5e-9 for 232 iterations.
 ///
 /// What is given up: the final knot's points are then placed by the last defect (q_N equals
 /// q_{N−1} plus h/2 v_{N−1}), so they sit h/2 |J v_{N−1}| from where they were held. J v_{N−1},
-/// the point's velocity at the knot before, is what the held positions keep near zero: it
-/// alternates in sign from knot to knot from its value at the first knot, growing by terms of
-/// order h² J̇ a. Measured: 4e-8 m on stand_shift, 6e-8 m on the 3D task, against the
-/// verifier's 1e-6 m.
+/// the point's velocity at the knot before, is what the held positions keep near zero in a
+/// slow motion: it alternates in sign from knot to knot from zero at the first knot, growing
+/// by terms of order h² J̇ a. Measured: 4e-8 m on stand_shift, 6e-8 m on the 3D task, against
+/// the verifier's 1e-6 m. Not for re-plans: after a large push the motion is fast and the
+/// error is not small (3.6e-4 m after 2567 N at knot 25 of stand_shift, 9e-7 m after 2000 N),
+/// so a re-plan states every row and leaves out only what is implied exactly
+/// ([`drop_implied_final_heights`]). Letting the final velocity's components along the held
+/// directions follow the collocation instead (`v_N = Σ J_cᵀ μ_c`) keeps every position exact
+/// but was no better: 7.6 cm/s of base velocity at the "rest" after the 2560 N push, and
+/// stand_shift itself `Acceptable` after 1737 iterations (tried 2026-12-13, not kept).
 fn drop_implied_final_rows(
     task: &ResolvedTask,
     height_knots: &mut [Vec<usize>],
     holds: &mut std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>>,
 ) {
     let n = task.times.len();
-    let first_velocities_fixed = task.task.initial.at_rest || task.replan.is_some();
     let applies = task.task.scheme == Scheme::Trapezoidal
         && task.task.final_.at_rest
-        && first_velocities_fixed;
+        && task.task.initial.at_rest
+        && task.replan.is_none();
     if !applies || n < 2 {
         return;
     }
@@ -318,6 +350,84 @@ fn drop_implied_final_rows(
     }
 }
 
+/// Removes the final knot's second height row of a planar body that stands on two points
+/// from a knot at rest to a final knot at rest, because the other rows imply it: the rows would
+/// be linearly dependent, the Jacobian rank-deficient, and the solvers crawl (stand_shift:
+/// IPOPT 171 iterations `Acceptable` with the row, 140 `Optimal` without).
+///
+/// Why it is implied: with both points at height 0 at every knot, the body's pitch θ (in a
+/// planar model a sum of coordinates, so linear in q) is 0 at knots 0..N-1. Under the
+/// trapezoidal rule each q defect gives θ_{k+1} − θ_k = h_k/2 (ω_k + ω_{k+1}) for the body's
+/// pitch rate ω, a linear function of v. So ω alternates in sign from knot to knot, and
+/// ω_0 = 0 (at rest) makes ω_{N−1} = 0. With ω_N = 0 (at rest) the last defect then gives
+/// θ_N = 0: the second point's height at N follows from the first's. This needs the plain
+/// trapezoidal q defect and zero velocities at the end. At the start, ω_0 = 0 is what counts:
+/// a task at rest, or a re-plan whose fixed first velocities (the reference's at the instance
+/// of disturbance, where the reference's own rows made ω nearly zero) give the body a pitch
+/// rate ω_0 with h_{N−1}/2 |ω_0| below [`FINAL_PITCH_TOLERANCE`]. Then ω alternates at
+/// ±|ω_0| and θ_N = ± h_{N−1}/2 |ω_0| follows: kept, the row asks for θ_N = 0, and the rows are
+/// inconsistent by that much. A held standing re-plan (ω_0 = 5.4e-6 rad/s, so 5.4e-8 rad)
+/// crawled so for 3000 iterations with multipliers of 4e5, IPOPT as well. Not for 3D, where
+/// the body's orientation is not linear in q.
+fn drop_implied_final_heights(
+    task: &ResolvedTask,
+    body_of: &[Option<usize>],
+    bodies: &[Option<usize>],
+    height_knots: &mut [Vec<usize>],
+) {
+    let n = task.times.len();
+    let applies = task.force_dim() == 2
+        && task.task.scheme == Scheme::Trapezoidal
+        && task.task.final_.at_rest;
+    if !applies || n < 2 {
+        return;
+    }
+    let in_stance_throughout = |c: usize| (0..n).all(|k| task.schedule.in_stance(c, k));
+    for &body in bodies {
+        // The body's first two points are the ones whose heights are pinned.
+        let points: Vec<usize> = (0..body_of.len())
+            .filter(|&c| body_of[c] == body)
+            .take(2)
+            .collect();
+        if points.len() == 2
+            && points.iter().all(|&c| in_stance_throughout(c))
+            && final_pitch_implied(task, task.contacts[points[0]].frame)
+        {
+            height_knots[points[1]].retain(|&k| k != n - 1);
+        }
+    }
+}
+
+/// Largest final pitch (rad) that [`drop_implied_final_heights`] lets follow from a re-plan's
+/// first pitch rate instead of pinning it: 1e-7 rad moves a point 0.2 m along the foot by 2e-8
+/// m, far below the 1e-6 m the verifier checks.
+const FINAL_PITCH_TOLERANCE: f64 = 1e-7;
+
+/// Whether the body of `frame` ends at pitch 0 once its other rows hold: a task at rest at its
+/// start, or a re-plan whose fixed first state gives h_{N−1}/2 |ω_0| <=
+/// [`FINAL_PITCH_TOLERANCE`].
+fn final_pitch_implied(task: &ResolvedTask, frame: usize) -> bool {
+    let Some(r) = &task.replan else {
+        return task.task.initial.at_rest;
+    };
+    let model = &task.model;
+    let mut q = vec![f64::NAN; model.nq];
+    for c in &task.initial {
+        if let Condition::Value(x) = c.condition {
+            q[c.index] = x;
+        }
+    }
+    if q.iter().any(|x| !x.is_finite()) || r.first_velocities.len() != model.nv {
+        return false;
+    }
+    let mut data = Data::<f64>::new(model);
+    sturdy_dynamics::forward_kinematics_motion(model, &mut data, &q, &r.first_velocities, &[]);
+    let w = sturdy_dynamics::frame_velocity(model, &data, frame).ang.0;
+    let n = task.times.len();
+    let h_last = task.times[n - 1] - task.times[n - 2];
+    0.5 * h_last * w.iter().map(|x| x * x).sum::<f64>().sqrt() <= FINAL_PITCH_TOLERANCE
+}
+
 /// Which contact rows [`contact_terms`] imposed: the knots where each point's height is pinned,
 /// and the held (contact, axes) with their intervals' first knots.
 struct ContactSelection {
@@ -332,8 +442,7 @@ struct ContactSelection {
 /// planar, the heights of the first two and the x of the first are constrained; in 3D, the
 /// heights of the first three, the x and y of the first and, for a second point, the horizontal
 /// component across the line between the two (taken in the body frame: feet are assumed to
-/// keep their yaw within 45° of the model's). Rows that the others imply at the final knot go
-/// too ([`drop_implied_final_rows`]). Every stance point is still checked in full by the
+/// keep their yaw within 45° of the model's). Every stance point is still checked in full by the
 /// verifier.
 fn contact_terms(
     tr: &mut Transcription,
@@ -400,6 +509,7 @@ fn contact_terms(
         }
     }
     drop_implied_final_rows(task, &mut height_knots, &mut holds);
+    drop_implied_final_heights(task, &body_of, &bodies, &mut height_knots);
     for c in 0..task.contacts.len() {
         let height = height_term(tr, task, c, q, "height");
         tr.add_constraints(
@@ -622,12 +732,18 @@ fn dynamics_term(
     tr: &mut Transcription,
     task: &ResolvedTask,
     p: PointBlocks,
+    push_magnitude: Option<Block>,
     name: &str,
 ) -> sturdy_transcription::TermId {
     let model = &task.model;
     let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a)];
     inputs.extend(p.u.map(|b| (0, b)));
     inputs.extend(p.lambda.map(|b| (0, b)));
+    // With a variable push magnitude, the parameter is the push of 1 N, scaled by α.
+    let magnitude_input = push_magnitude.map(|b| {
+        inputs.push((0, b));
+        inputs.len() - 1
+    });
     let contacts = &task.contacts;
     let form = task.task.dynamics;
     let (has_u, has_l) = (p.u.is_some(), p.lambda.is_some());
@@ -646,6 +762,14 @@ fn dynamics_term(
             (true, true) => b[4],
             (false, true) => b[3],
             _ => &empty,
+        };
+        let scaled: Vec<Var>;
+        let kappa = match magnitude_input {
+            Some(i) => {
+                scaled = kappa.iter().map(|&x| x * b[i][0]).collect();
+                &scaled[..]
+            }
+            None => kappa,
         };
         let push = (nk > 0).then(|| com_push(model, &mut data, b[0], kappa));
         match form {

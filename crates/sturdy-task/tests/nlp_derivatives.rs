@@ -76,6 +76,24 @@ fn pushed_dynamics_derivatives_match_finite_differences() {
         push: (0..11).map(|k| vec![-30.0 + k as f64, 5.0]).collect(),
         first_torques: vec![0.0; nu],
         first_velocities: vec![0.0; nv],
+        maximise: None,
+    });
+    check(resolved);
+}
+
+/// The same with the push's magnitude a variable (the largest push as one NLP).
+#[test]
+fn pushed_dynamics_with_a_variable_magnitude_match_finite_differences() {
+    let mut resolved = small_task("stand_shift.ron", |_| {});
+    let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
+    resolved.replan = Some(sturdy_task::Replan {
+        push: (0..11).map(|k| vec![-0.9 + 0.01 * k as f64, 0.1]).collect(),
+        first_torques: vec![0.0; nu],
+        first_velocities: vec![0.0; nv],
+        maximise: Some(sturdy_task::MaximisePush {
+            weight: 10.0,
+            start: 30.0,
+        }),
     });
     check(resolved);
 }
