@@ -218,19 +218,11 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
     )
     .unwrap();
     assert!(handled.rejection.rejected(), "{:?}", handled.outcome.status);
-    let nlp = largest_push_nlp(
-        &task,
-        &reference,
-        &handled.outcome.trajectory,
-        k0,
-        &direction,
-        PushDuration::Held,
-        Strategy::NonRobust,
-        start,
-        backend,
-    )
-    .unwrap();
-    println!("largest push as one NLP: {nlp:?}");
+    let nlp = largest_push_nlp(&task, &reference, &handled, backend).unwrap();
+    println!(
+        "largest push as one NLP: {} after {} iterations, {} N",
+        nlp.status, nlp.iterations, nlp.magnitude
+    );
     assert_eq!(nlp.status, "Optimal");
     assert!(nlp.magnitude > start, "{} N", nlp.magnitude);
     let (sub, trajectory) = nlp.replan.as_ref().unwrap();

@@ -10,10 +10,8 @@ use crate::schema::{Condition, Robustness};
 use crate::solve::{
     extract, robustness_metric, solve_nlp, solve_stage, warm_options, Outcome, StageReport,
 };
-use crate::transcribe::transcribe;
 use serde::{Deserialize, Serialize};
 use sturdy_nlp::Backend;
-use sturdy_nlp::Problem;
 
 /// How long the push lasts (the thesis does not say).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -313,8 +311,8 @@ pub fn largest_push(
     backend: Backend,
 ) -> Result<LargestPush, TaskError> {
     let mut steps = Vec::new();
-    // The re-planned trajectory of the largest push handled so far: the NLP's start.
-    let mut best: Option<Trajectory> = None;
+    // The re-plan of the largest push handled so far: the NLP's start.
+    let mut best: Option<Replanned> = None;
     let mut attempt = |magnitude: f64| -> Result<(bool, String), TaskError> {
         let push = Push {
             knot,
@@ -322,9 +320,9 @@ pub fn largest_push(
             duration,
         };
         let replanned = reject(task, reference, &push, strategy, backend)?;
-        let r = replanned.rejection;
-        if r.rejected() {
-            best = Some(replanned.outcome.trajectory);
+        let r = replanned.rejection.clone();
+        if r.rejected() && best.as_ref().is_none_or(|b| magnitude_of(b) < magnitude) {
+            best = Some(replanned);
         }
         log::info!(
             "push {magnitude:.1} N: {} after {} iterations",
@@ -360,11 +358,9 @@ pub fn largest_push(
             infeasible = status == "LocallyInfeasible";
         }
     }
-    let nlp = match best {
-        Some(start) if lo > 0.0 => Some(largest_push_nlp(
-            task, reference, &start, knot, direction, duration, strategy, lo, backend,
-        )?),
-        _ => None,
+    let nlp = match &best {
+        Some(start) => Some(largest_push_nlp(task, reference, start, backend)?),
+        None => None,
     };
     Ok(LargestPush {
         rejected: lo,
@@ -375,52 +371,56 @@ pub fn largest_push(
     })
 }
 
-/// The largest push along `direction` (unit) at `knot` as one NLP: the re-plan of Eq 37 with
-/// the magnitude `α` a variable, maximised. The objective is the re-plan's plus `−w α`, with
-/// `w` such that `w · start` is 1e4 times the re-plan's objective at `start`: the rest of the
-/// objective only picks among the motions that handle the largest push, unless its slope in α
-/// reaches `w` first. Started from `start_trajectory`, the re-plan of a push of `start` N that
-/// succeeded (the bisection's largest). Where it ends `Optimal`, its `α` is a local maximum:
-/// a bisection failure below it was the solver's, not an infeasibility.
-#[allow(clippy::too_many_arguments)]
+/// A re-plan's push magnitude (N).
+fn magnitude_of(replanned: &Replanned) -> f64 {
+    let f = &replanned.rejection.push.force;
+    f.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The largest push in the direction of `start`'s push, at its knot and for its duration, as
+/// one NLP: the re-plan of Eq 37 with the magnitude `α` a variable, maximised, started from
+/// `start` (a re-plan that succeeded; `--find-max` passes the bisection's largest). The
+/// objective is the re-plan's plus `−w α`, with `w` such that `w α` is 1e4 times `start`'s
+/// objective at its magnitude: the rest of the objective only picks among the motions that
+/// handle the largest push, unless its slope in α reaches `w` first. Where it ends `Optimal`,
+/// its `α` is a local maximum, and a bisection failure below it was the solver's, not an
+/// infeasibility.
 pub fn largest_push_nlp(
     task: &ResolvedTask,
     reference: &Trajectory,
-    start_trajectory: &Trajectory,
-    knot: usize,
-    direction: &[f64],
-    duration: PushDuration,
-    strategy: Strategy,
-    start: f64,
+    start: &Replanned,
     backend: Backend,
 ) -> Result<PushNlp, TaskError> {
+    let magnitude = magnitude_of(start);
+    if magnitude <= 0.0 {
+        return Err(TaskError::Invalid {
+            path: task.path.clone(),
+            place: "disturbance".into(),
+            message: "the largest push as one NLP needs a start with a non-zero push".into(),
+        });
+    }
+    let push = &start.rejection.push;
     let unit = Push {
-        knot,
-        force: direction.to_vec(),
-        duration,
+        knot: push.knot,
+        force: push.force.iter().map(|x| x / magnitude).collect(),
+        duration: push.duration,
     };
-    let mut sub = replan_task(task, reference, &unit, strategy)?;
-    // The re-plan's own objective at the start, for the weight.
-    let objective = {
-        let mut at_start = sub.clone();
-        if let Some(r) = at_start.replan.as_mut() {
-            r.push
-                .iter_mut()
-                .for_each(|p| p.iter_mut().for_each(|x| *x *= start));
-        }
-        let (tr, _) = transcribe(&at_start, start_trajectory);
-        let mut nlp = tr.build();
-        let mut x0 = vec![0.0; Problem::num_variables(&nlp)];
-        nlp.initial_point(&mut x0);
-        nlp.objective(&x0).unwrap_or(1.0)
-    };
-    let weight = 1e4 * objective.abs().max(1.0) / start.max(1.0);
+    let mut sub = replan_task(task, reference, &unit, start.rejection.strategy)?;
+    let weight = 1e4 * start.rejection.stage.objective.abs().max(1.0) / magnitude;
     if let Some(r) = sub.replan.as_mut() {
-        r.maximise = Some(MaximisePush { weight, start });
+        r.maximise = Some(MaximisePush {
+            weight,
+            start: magnitude,
+        });
     }
     let options = warm_options(&sub, sub.task.robustness.as_ref());
-    let (nlp, blocks, sol, stage) =
-        solve_nlp(&sub, start_trajectory, "largest_push", &options, backend);
+    let (nlp, blocks, sol, stage) = solve_nlp(
+        &sub,
+        &start.outcome.trajectory,
+        "largest_push",
+        &options,
+        backend,
+    );
     let magnitude = blocks
         .push_magnitude
         .map(|b| sol.x[nlp.layout().range(0, b)][0])
