@@ -264,10 +264,18 @@ fn the_3d_biped_solves_with_the_robustness_term() {
         );
     }
     assert_eq!(out.stages.len(), 3);
-    assert!(out.converged(), "{:?}", out.status);
+    // Every stage to `Optimal` (the robust stage ended `Acceptable` before the final knot's
+    // near-redundant rows went: docs/tasks.md, contact rows).
+    for s in &out.stages {
+        assert!(s.status == "Optimal", "[{}]: {}", s.name, s.status);
+    }
     let v = verify(&task, &out.trajectory);
     assert!(
-        v.dynamics < 1e-6 && v.defect < 1e-6 && v.friction < 1e-6,
+        v.dynamics < 1e-6
+            && v.defect < 1e-6
+            && v.friction < 1e-6
+            && v.stance_height < 1e-6
+            && v.stance_drift < 1e-6,
         "{v:?}"
     );
     // κ has three components; the exact metric is checked by LPs over a Fibonacci sphere of
