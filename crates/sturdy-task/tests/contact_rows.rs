@@ -55,3 +55,32 @@ fn the_final_position_rows_are_left_out_only_where_the_rest_implies_them() {
         }
     }
 }
+
+/// A re-plan states every final row but the exactly implied pitch one: after a large push the
+/// near-implied ones are not (docs/tasks.md, contact rows). From the task's guess (a static
+/// pose, so the first knot's pitch rate is zero and the pitch row goes).
+#[test]
+fn a_replan_keeps_the_final_position_rows() {
+    let stand = standing(|_| {});
+    let reference = sturdy_task::initial_guess(&stand).unwrap();
+    let push = sturdy_task::Push {
+        knot: 25,
+        force: vec![-500.0, 40.0],
+        duration: sturdy_task::PushDuration::Knot,
+    };
+    let replan =
+        sturdy_task::replan_task(&stand, &reference, &push, sturdy_task::Strategy::NonRobust)
+            .unwrap();
+    let n = replan.times.len();
+    assert_eq!(n, 26);
+    for term in ["l_heel.height", "r_heel.height"] {
+        assert_eq!(knots(&replan, term), n, "{term}");
+    }
+    // The second height of each foot: implied exactly at the final knot by the pitch.
+    for term in ["l_toe.height", "r_toe.height"] {
+        assert_eq!(knots(&replan, term), n - 1, "{term}");
+    }
+    for term in ["l_heel.hold_x", "r_heel.hold_x"] {
+        assert_eq!(knots(&replan, term), n - 1, "{term}");
+    }
+}
