@@ -351,7 +351,9 @@ fn drop_implied_final_rows(
 }
 
 /// Removes the final knot's second height row of a planar body that stands on two points
-/// from a knot at rest to a final knot at rest, because the other rows imply it: the rows would
+/// from a knot at rest to a final knot at rest, because the other rows imply it (for a task at
+/// rest at both ends, [`drop_implied_final_rows`] has removed it already, with the rest of the
+/// final rows; re-plans keep this rule only): the rows would
 /// be linearly dependent, the Jacobian rank-deficient, and the solvers crawl (stand_shift:
 /// IPOPT 171 iterations `Acceptable` with the row, 140 `Optimal` without).
 ///
