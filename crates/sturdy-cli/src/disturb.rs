@@ -158,10 +158,10 @@ pub fn run(args: Args) -> Result<bool, String> {
                 }
             );
             if let Some((sub, trajectory)) = &nlp.replan {
-                let check = verify(sub, trajectory);
                 println!(
-                    "check of its re-plan (f64 dynamics, push of {:.1} N included): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
-                    nlp.magnitude, check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
+                    "check of its re-plan (f64 dynamics, push of {:.1} N included): {}",
+                    nlp.magnitude,
+                    verify(sub, trajectory).summary()
                 );
             }
         }
@@ -217,10 +217,9 @@ pub fn run(args: Args) -> Result<bool, String> {
         crate::plots::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
     );
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let check = verify(&replanned.task, &replanned.outcome.trajectory);
     println!(
-        "check of the re-plan (f64 dynamics, push included): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
-        check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
+        "check of the re-plan (f64 dynamics, push included): {}",
+        verify(&replanned.task, &replanned.outcome.trajectory).summary()
     );
     println!("results in {}:", dir.display());
     for w in &written {

@@ -161,10 +161,7 @@ pub fn solve(
             r.rho_exact.iter().cloned().fold(f64::INFINITY, f64::min),
         );
     }
-    println!(
-        "check (f64 dynamics): residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
-        check.dynamics, check.defect, check.stance_height, check.stance_drift, check.friction, check.torque
-    );
+    println!("check (f64 dynamics): {}", check.summary());
     println!("results in {}:", dir.display());
     for w in &written {
         println!("  {}", w.display());

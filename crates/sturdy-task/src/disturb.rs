@@ -321,7 +321,8 @@ pub fn largest_push(
         };
         let replanned = reject(task, reference, &push, strategy, backend)?;
         let r = replanned.rejection.clone();
-        if r.rejected() && best.as_ref().is_none_or(|b| magnitude_of(b) < magnitude) {
+        // Each success is larger than the ones before it (doubling, then bisecting above `lo`).
+        if r.rejected() {
             best = Some(replanned);
         }
         log::info!(
@@ -371,12 +372,6 @@ pub fn largest_push(
     })
 }
 
-/// A re-plan's push magnitude (N).
-fn magnitude_of(replanned: &Replanned) -> f64 {
-    let f = &replanned.rejection.push.force;
-    f.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
 /// The largest push in the direction of `start`'s push, at its knot and for its duration, as
 /// one NLP: the re-plan of Eq 37 with the magnitude `α` a variable, maximised, started from
 /// `start` (a re-plan that succeeded; `--find-max` passes the bisection's largest). The
@@ -391,7 +386,8 @@ pub fn largest_push_nlp(
     start: &Replanned,
     backend: Backend,
 ) -> Result<PushNlp, TaskError> {
-    let magnitude = magnitude_of(start);
+    let push = &start.rejection.push;
+    let magnitude = push.force.iter().map(|x| x * x).sum::<f64>().sqrt();
     if magnitude <= 0.0 {
         return Err(TaskError::Invalid {
             path: task.path.clone(),
@@ -399,7 +395,6 @@ pub fn largest_push_nlp(
             message: "the largest push as one NLP needs a start with a non-zero push".into(),
         });
     }
-    let push = &start.rejection.push;
     let unit = Push {
         knot: push.knot,
         force: push.force.iter().map(|x| x / magnitude).collect(),

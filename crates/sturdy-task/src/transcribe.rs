@@ -310,7 +310,8 @@ pub fn transcribe(
 /// singular values between 1.2e-13 and 7.4e-9, in modes that alternate from knot to knot over
 /// the holds, heights and q defects (an SVD of the exported NLP). Solvers then creep: IPOPT
 /// took 171 iterations to `Acceptable` with the planar pitch's row and 140 to `Optimal` without
-/// it; sturdy's robust 3D stage crept at μ = 2.5e-9 for 232 iterations.
+/// it (session 8); sturdy's robust 3D stage crept at μ = 2.5e-9 for 232 iterations, `Acceptable`
+/// (71 to `Optimal` without the rows).
 ///
 /// What is given up: the final knot's points are then placed by the last defect (q_N equals
 /// q_{N−1} plus h/2 v_{N−1}), so they sit h/2 |J v_{N−1}| from where they were held. J v_{N−1},

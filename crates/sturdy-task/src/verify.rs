@@ -38,6 +38,15 @@ pub struct Verification {
 }
 
 impl Verification {
+    /// The items a user looks at first, for a one-line report: `residual …, defect …,
+    /// stance height … m, drift … m, friction … N, torque excess … N m`.
+    pub fn summary(&self) -> String {
+        format!(
+            "residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
+            self.dynamics, self.defect, self.stance_height, self.stance_drift, self.friction, self.torque
+        )
+    }
+
     /// Whether every item is within `tol` (and the drift within `drift_tol`).
     pub fn holds(&self, tol: f64, drift_tol: f64) -> bool {
         [

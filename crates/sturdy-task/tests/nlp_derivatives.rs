@@ -67,35 +67,39 @@ fn robustness_term_derivatives_match_finite_differences() {
     check(resolved);
 }
 
-/// A re-plan's dynamics with the push `J_comᵀ κ` (Eq 37).
-#[test]
-fn pushed_dynamics_derivatives_match_finite_differences() {
+/// The 11-knot standing task as a re-plan with the push `push(k)` per knot.
+fn pushed(
+    push: impl Fn(usize) -> Vec<f64>,
+    maximise: Option<sturdy_task::MaximisePush>,
+) -> sturdy_task::ResolvedTask {
     let mut resolved = small_task("stand_shift.ron", |_| {});
     let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
     resolved.replan = Some(sturdy_task::Replan {
-        push: (0..11).map(|k| vec![-30.0 + k as f64, 5.0]).collect(),
+        push: (0..11).map(push).collect(),
         first_torques: vec![0.0; nu],
         first_velocities: vec![0.0; nv],
-        maximise: None,
+        maximise,
     });
-    check(resolved);
+    resolved
+}
+
+/// A re-plan's dynamics with the push `J_comᵀ κ` (Eq 37).
+#[test]
+fn pushed_dynamics_derivatives_match_finite_differences() {
+    check(pushed(|k| vec![-30.0 + k as f64, 5.0], None));
 }
 
 /// The same with the push's magnitude a variable (the largest push as one NLP).
 #[test]
 fn pushed_dynamics_with_a_variable_magnitude_match_finite_differences() {
-    let mut resolved = small_task("stand_shift.ron", |_| {});
-    let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
-    resolved.replan = Some(sturdy_task::Replan {
-        push: (0..11).map(|k| vec![-0.9 + 0.01 * k as f64, 0.1]).collect(),
-        first_torques: vec![0.0; nu],
-        first_velocities: vec![0.0; nv],
-        maximise: Some(sturdy_task::MaximisePush {
-            weight: 10.0,
-            start: 30.0,
-        }),
-    });
-    check(resolved);
+    let maximise = sturdy_task::MaximisePush {
+        weight: 10.0,
+        start: 30.0,
+    };
+    check(pushed(
+        |k| vec![-0.9 + 0.01 * k as f64, 0.1],
+        Some(maximise),
+    ));
 }
 
 fn check(task: sturdy_task::ResolvedTask) {
