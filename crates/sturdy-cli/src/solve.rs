@@ -116,7 +116,7 @@ pub fn solve(
     let check = verify(&task, &outcome.trajectory);
     for stage in &outcome.stages {
         println!(
-            "{} [{}]: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}; set-up {:.3} s, solve {:.3} s (evaluations {:.3} s, linear algebra {:.3} s in {} factorisations)",
+            "{} [{}]: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}; set-up {:.3} s, solve {:.3} s (evaluations {:.3} s, linear algebra {:.3} s: {} factorisations {:.3} s, {} solves)",
             task.task.name,
             stage.name,
             stage.status,
@@ -128,6 +128,8 @@ pub fn solve(
             stage.eval_time,
             stage.linalg_time,
             stage.factorizations,
+            stage.factor_time,
+            stage.solves,
         );
     }
     println!(

@@ -159,6 +159,10 @@ pub struct Stats {
     pub linalg_time: f64,
     /// Numeric factorisations done (inertia corrections included).
     pub factorizations: usize,
+    /// Of `linalg_time`, the time in numeric factorisations (the rest: solves, refinement).
+    pub factor_time: f64,
+    /// Triangular solves with the factors (refinement and GMRES steps included).
+    pub solves: usize,
     /// Second-order corrections accepted by the line search.
     pub second_order_corrections: usize,
 }
@@ -659,6 +663,9 @@ pub(crate) fn solve_inner(
     let (mut dw, mut dy) = (vec![0.0; nw], vec![0.0; m]);
     let (mut dzl, mut dzu) = (vec![0.0; nw], vec![0.0; nw]);
     let (mut step_aff, mut step_cen) = (vec![0.0; nw], vec![0.0; nw]);
+    // The quality function's two whole solutions (primal and multiplier parts), μ = 0 and μ =
+    // the average complementarity: the step for any μ is their affine combination.
+    let (mut full_aff, mut full_avg) = (vec![0.0; nw + m], vec![0.0; nw + m]);
     let (mut z_l_trial, mut z_u_trial) = (vec![0.0; nw], vec![0.0; nw]);
     let mut quality = QualityModel::default();
     let mut grad_lag = vec![0.0; nw];
@@ -1012,13 +1019,16 @@ pub(crate) fn solve_inner(
             delta_w_last = delta_w;
         }
         delta_w_shown = delta_w;
+        // With the quality function, the two residuals of the solves whose combination is the
+        // step (see below), and the average complementarity.
+        let mut combination = None;
         if probe {
             // Free mode: μ = σ · (average complementarity), σ from the oracle. Both oracles look
             // along the affine-scaling step (μ = 0); the quality function also along the
             // centring step (the step's part that is linear in μ).
             let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
             newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, 0.0);
-            solve_direction(&mut kkt, &mut rhs, options, tail);
+            let residual_aff = solve_direction(&mut kkt, &mut rhs, options, tail);
             step_aff.copy_from_slice(&rhs[..nw]);
             let sigma = match options.mu_oracle {
                 MuOracle::Probing => {
@@ -1037,8 +1047,11 @@ pub(crate) fn solve_inner(
                     (mu_aff / avg).powi(3).min(options.sigma_max)
                 }
                 MuOracle::QualityFunction => {
+                    full_aff.copy_from_slice(&rhs);
                     newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, avg);
-                    solve_direction(&mut kkt, &mut rhs, options, tail);
+                    let residual_avg = solve_direction(&mut kkt, &mut rhs, options, tail);
+                    full_avg.copy_from_slice(&rhs);
+                    combination = Some((residual_aff, residual_avg, avg));
                     for i in 0..nw {
                         step_cen[i] = rhs[i] - step_aff[i];
                     }
@@ -1067,7 +1080,18 @@ pub(crate) fn solve_inner(
         rhs_top.copy_from_slice(&rhs[..nw]);
         let rhs_norm = norm_inf(&rhs);
         rhs_saved.copy_from_slice(&rhs);
-        let mut residual = solve_direction(&mut kkt, &mut rhs, options, tail);
+        let mut residual = match combination {
+            // The right-hand side is affine in μ, so the step is too: no third solve. Its
+            // residual is at most the same combination of the two solves' residuals.
+            Some((residual_aff, residual_avg, avg)) => {
+                let t = mu / avg;
+                for ((r, &a), &b) in rhs.iter_mut().zip(&full_aff).zip(&full_avg) {
+                    *r = a + t * (b - a);
+                }
+                (1.0 - t).abs() * residual_aff + t.abs() * residual_avg
+            }
+            None => solve_direction(&mut kkt, &mut rhs, options, tail),
+        };
         log::trace!("KKT solve: residual {residual:.2e} of right-hand side {rhs_norm:.2e}");
         // An inaccurate solve (IPOPT's residual_ratio_max): factor again with a stricter pivot
         // threshold, if there is one, and solve again if the inertia is still right.
@@ -1502,6 +1526,8 @@ pub(crate) fn solve_inner(
             eval_time: nlp.evals_time,
             linalg_time,
             factorizations,
+            factor_time: kkt.factor_seconds(),
+            solves: kkt.solve_count(),
             second_order_corrections,
         },
         x,

@@ -124,6 +124,9 @@ pub struct KktSolver {
     previous: Vec<f64>,
     factored: bool,
     gmres: Gmres,
+    /// Triangular solves (`L D Lᵀ x = b`) and seconds in factorisations, since the analysis.
+    solves: usize,
+    factor_seconds: f64,
 }
 
 /// Scratch of [`KktSolver::solve_unregularised`], grown on first use: the Krylov basis `V`
@@ -247,6 +250,8 @@ impl KktSolver {
             previous: vec![0.0; n],
             factored: false,
             gmres: Gmres::default(),
+            solves: 0,
+            factor_seconds: 0.0,
         })
     }
 
@@ -316,6 +321,7 @@ impl KktSolver {
         for (j, &d) in diagonal_shift.iter().enumerate().take(self.n) {
             self.values[self.col_ptr[j]] += d;
         }
+        let started = std::time::Instant::now();
         let inertia = match &mut self.engine {
             Engine::Multifrontal(mf) => mf.factorize(&self.values),
             Engine::Faer {
@@ -352,6 +358,7 @@ impl KktSolver {
             }
         };
         self.factored = inertia.zero == 0;
+        self.factor_seconds += started.elapsed().as_secs_f64();
         Ok(inertia)
     }
 
@@ -392,7 +399,18 @@ impl KktSolver {
         }
     }
 
+    /// Triangular solves done since the analysis (refinement and GMRES steps included).
+    pub fn solve_count(&self) -> usize {
+        self.solves
+    }
+
+    /// Seconds spent in numeric factorisations since the analysis.
+    pub fn factor_seconds(&self) -> f64 {
+        self.factor_seconds
+    }
+
     fn solve_once(&mut self, x: &mut [f64]) {
+        self.solves += 1;
         match &mut self.engine {
             Engine::Multifrontal(mf) => mf.solve(x),
             Engine::Faer {

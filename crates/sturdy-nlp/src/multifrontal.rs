@@ -144,7 +144,7 @@ impl Multifrontal {
         };
         let symbolic = factorize_symbolic_cholesky(sym, Side::Lower, ordering, params)
             .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
-        let (forward, inverse) = match symbolic.perm() {
+        let (forward, _) = match symbolic.perm() {
             Some(p) => {
                 let (f, i) = p.arrays();
                 (f.to_vec(), i.to_vec())
@@ -174,18 +174,17 @@ impl Multifrontal {
                 ((0..=n).collect(), ptr, pattern)
             }
         };
+        let parent = supernode_parents(n, &sn_begin, &sn_pattern_ptr, &sn_pattern);
+        let (forward, inverse, sn_begin, sn_pattern_ptr, sn_pattern) = amalgamate(
+            &forward,
+            &sn_begin,
+            &sn_pattern_ptr,
+            &sn_pattern,
+            &parent,
+            AMALGAMATE_PIVOTS,
+        );
         let ns = sn_begin.len() - 1;
-        let mut sn_of_col = vec![0; n];
-        for s in 0..ns {
-            sn_of_col[sn_begin[s]..sn_begin[s + 1]].fill(s);
-        }
-        let parent: Vec<Option<usize>> = (0..ns)
-            .map(|s| {
-                sn_pattern[sn_pattern_ptr[s]..sn_pattern_ptr[s + 1]]
-                    .first()
-                    .map(|&r| sn_of_col[r])
-            })
-            .collect();
+        let parent = supernode_parents(n, &sn_begin, &sn_pattern_ptr, &sn_pattern);
         let mut child_count = vec![0; ns + 1];
         for p in parent.iter().flatten() {
             child_count[p + 1] += 1;
@@ -967,6 +966,136 @@ fn saddle_point_order(
     Ok((forward, inverse))
 }
 
+/// Supernodes are merged into their parent while the merged one has at most this many
+/// columns (MA57's `NEMIN` plays the same part).
+const AMALGAMATE_PIVOTS: usize = 16;
+
+/// The parent of each supernode in the assembly tree: the supernode owning the first row of
+/// its pattern.
+fn supernode_parents(
+    n: usize,
+    sn_begin: &[usize],
+    sn_pattern_ptr: &[usize],
+    sn_pattern: &[usize],
+) -> Vec<Option<usize>> {
+    let ns = sn_begin.len() - 1;
+    let mut sn_of_col = vec![0; n];
+    for s in 0..ns {
+        sn_of_col[sn_begin[s]..sn_begin[s + 1]].fill(s);
+    }
+    (0..ns)
+        .map(|s| {
+            sn_pattern[sn_pattern_ptr[s]..sn_pattern_ptr[s + 1]]
+                .first()
+                .map(|&r| sn_of_col[r])
+        })
+        .collect()
+}
+
+/// Relaxed amalgamation: merges small supernodes into their parents, so that the saddle-point
+/// order's many fronts of one variable-constraint pair become fronts of several pivots. A
+/// merged front has explicit zeros (the child's columns get the parent's whole pattern), but
+/// the assembly, the copies and the pivot search per pivot shrink with the number of fronts,
+/// and those dominate on small fronts. A merged child need not be the parent's last child: the
+/// columns are renumbered in a postorder of the merged tree (any postorder of the elimination
+/// tree gives the same fill).
+///
+/// Takes the ordering (`forward`: new to old) and the supernodes in it; returns the new
+/// ordering (forward, inverse) and the merged supernodes in it.
+#[allow(clippy::type_complexity)]
+fn amalgamate(
+    forward: &[usize],
+    sn_begin: &[usize],
+    sn_pattern_ptr: &[usize],
+    sn_pattern: &[usize],
+    parent: &[Option<usize>],
+    max_pivots: usize,
+) -> (Vec<usize>, Vec<usize>, Vec<usize>, Vec<usize>, Vec<usize>) {
+    let ns = sn_begin.len() - 1;
+    let n = forward.len();
+    // group[s]: the supernode whose group s was merged into (the group's top). Children come
+    // before parents, so a group is complete when its top's parent is considered.
+    let mut top: Vec<usize> = (0..ns).collect();
+    let mut pivots: Vec<usize> = (0..ns).map(|s| sn_begin[s + 1] - sn_begin[s]).collect();
+    fn find(top: &mut [usize], mut s: usize) -> usize {
+        while top[s] != s {
+            top[s] = top[top[s]];
+            s = top[s];
+        }
+        s
+    }
+    for s in 0..ns {
+        let Some(p) = parent[s] else { continue };
+        let (gs, gp) = (find(&mut top, s), find(&mut top, p));
+        if pivots[gs] + pivots[gp] <= max_pivots {
+            top[gs] = gp;
+            pivots[gp] += pivots[gs];
+        }
+    }
+    let group: Vec<usize> = (0..ns).map(|s| find(&mut top, s)).collect();
+    // The merged tree, and a postorder of it (roots in their order, children in theirs).
+    let mut kids: Vec<Vec<usize>> = vec![Vec::new(); ns];
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); ns];
+    let mut roots = Vec::new();
+    for s in 0..ns {
+        members[group[s]].push(s);
+        if group[s] == s {
+            match parent[s] {
+                Some(p) => kids[group[p]].push(s),
+                None => roots.push(s),
+            }
+        }
+    }
+    let mut post = Vec::new();
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    for &r in &roots {
+        stack.push((r, 0));
+        while let Some((g, i)) = stack.pop() {
+            if i < kids[g].len() {
+                stack.push((g, i + 1));
+                stack.push((kids[g][i], 0));
+            } else {
+                post.push(g);
+            }
+        }
+    }
+    // Renumber: each group's columns, its members in their old order, groups in postorder.
+    let mut new_of_old = vec![0; n];
+    let mut new_begin = vec![0];
+    let mut next = 0;
+    for &g in &post {
+        for &s in &members[g] {
+            for c in sn_begin[s]..sn_begin[s + 1] {
+                new_of_old[c] = next;
+                next += 1;
+            }
+        }
+        new_begin.push(next);
+    }
+    // A group's pattern is its top's: a child's rows lie in its parent's columns and pattern.
+    let mut new_ptr = vec![0];
+    let mut new_pattern = Vec::new();
+    for &g in &post {
+        let start = new_pattern.len();
+        new_pattern.extend(
+            sn_pattern[sn_pattern_ptr[g]..sn_pattern_ptr[g + 1]]
+                .iter()
+                .map(|&r| new_of_old[r]),
+        );
+        new_pattern[start..].sort_unstable();
+        new_ptr.push(new_pattern.len());
+    }
+    let mut new_forward = vec![0; n];
+    for old in 0..n {
+        new_forward[new_of_old[old]] = forward[old];
+    }
+    let mut new_inverse = vec![0; n];
+    for (new, &orig) in new_forward.iter().enumerate() {
+        new_inverse[orig] = new;
+    }
+    (new_forward, new_inverse, new_begin, new_ptr, new_pattern)
+}
+
 /// Where column `j` of a front's `L` starts in its packed storage: columns `0..j` hold
 /// `m − 1, m − 2, ...` entries.
 fn column_offset(m: usize, j: usize) -> usize {
@@ -994,4 +1123,81 @@ fn max_abs(x: &[f64]) -> f64 {
 /// (see the inertia correction in `ipm.rs`).
 fn is_pivot(d: f64) -> bool {
     d.is_finite() && d != 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random saddle-point pattern (lower triangle, CSC, diagonal present).
+    fn random_pattern(seed: u64, nx: usize, nc: usize) -> (Vec<usize>, Vec<usize>, Vec<bool>) {
+        let mut state = seed;
+        let mut next = |k: usize| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % k
+        };
+        let n = nx + nc;
+        let mut cols: Vec<Vec<usize>> = (0..n).map(|j| vec![j]).collect();
+        for i in 0..nx {
+            let j = next(nx);
+            cols[i.min(j)].push(i.max(j));
+        }
+        for k in 0..nc {
+            for _ in 0..3 {
+                cols[next(nx)].push(nx + k);
+            }
+        }
+        let (mut ptr, mut rows) = (vec![0], Vec::new());
+        for c in &mut cols {
+            c.sort_unstable();
+            c.dedup();
+            rows.extend_from_slice(c);
+            ptr.push(rows.len());
+        }
+        let given = (0..n).map(|i| i < nx).collect();
+        (ptr, rows, given)
+    }
+
+    #[test]
+    fn amalgamation_keeps_a_valid_assembly_tree() {
+        for seed in 0..50 {
+            let (nx, nc) = (30 + (seed as usize * 7) % 90, 10 + (seed as usize * 3) % 30);
+            let (ptr, rows, given) = random_pattern(seed, nx, nc);
+            let mf = Multifrontal::analyze(nx + nc, &ptr, &rows, Some(nx), &given, 1e-8).unwrap();
+            let ns = mf.sn_begin.len() - 1;
+            assert_eq!(mf.sn_begin[ns], nx + nc);
+            for s in 0..ns {
+                let pattern = &mf.sn_pattern[mf.sn_pattern_ptr[s]..mf.sn_pattern_ptr[s + 1]];
+                // Sorted, below the supernode's columns.
+                assert!(pattern.windows(2).all(|w| w[0] < w[1]), "seed {seed}");
+                assert!(pattern.iter().all(|&r| r >= mf.sn_begin[s + 1]));
+                // A parent after its child (a postorder), and the child's rows in the
+                // parent's columns and pattern: what the extend-add relies on.
+                if let Some(p) = mf.parent[s] {
+                    assert!(p > s);
+                    let (pb, pe) = (mf.sn_begin[p], mf.sn_begin[p + 1]);
+                    let pp = &mf.sn_pattern[mf.sn_pattern_ptr[p]..mf.sn_pattern_ptr[p + 1]];
+                    assert!(
+                        pattern.iter().all(|r| (pb..pe).contains(r) || pp.contains(r)),
+                        "seed {seed}: supernode {s}'s rows outside its parent {p}"
+                    );
+                }
+            }
+            // Every original entry lies in some front: its column's supernode holds its row.
+            let mut sn_of = vec![0; nx + nc];
+            for s in 0..ns {
+                sn_of[mf.sn_begin[s]..mf.sn_begin[s + 1]].fill(s);
+            }
+            for col in 0..nx + nc {
+                let s = sn_of[col];
+                let pattern = &mf.sn_pattern[mf.sn_pattern_ptr[s]..mf.sn_pattern_ptr[s + 1]];
+                for &r in &mf.a_row[mf.a_col_ptr[col]..mf.a_col_ptr[col + 1]] {
+                    assert!(r < mf.sn_begin[s + 1] || pattern.contains(&r), "seed {seed}");
+                }
+            }
+            // Supernodes were merged: these sparse random patterns have fundamental supernodes
+            // of one or two columns, and the merged fronts average more than four.
+            assert!(4 * ns < nx + nc, "seed {seed}: {ns} fronts for order {}", nx + nc);
+        }
+    }
 }

@@ -55,6 +55,12 @@ pub struct StageReport {
     pub linalg_time: f64,
     /// KKT factorisations (inertia corrections included).
     pub factorizations: usize,
+    /// Seconds of the linear algebra in factorisations (the rest is in solves).
+    #[serde(default)]
+    pub factor_time: f64,
+    /// Triangular solves with the KKT factors (iterative refinement included).
+    #[serde(default)]
+    pub solves: usize,
 }
 
 /// The result of a solve: the trajectory (the last iterate whatever the status) and the stages.
@@ -199,6 +205,8 @@ pub(crate) fn solve_nlp(
         eval_time: sol.stats.eval_time,
         linalg_time: sol.stats.linalg_time,
         factorizations: sol.stats.factorizations,
+        factor_time: sol.stats.factor_time,
+        solves: sol.stats.solves,
     };
     (nlp, blocks, sol, stage)
 }
@@ -288,6 +296,8 @@ pub fn metric_stage(
         eval_time: 0.0,
         linalg_time: 0.0,
         factorizations: 0,
+        factor_time: 0.0,
+        solves: 0,
     };
     Ok((metric, stage))
 }
