@@ -85,4 +85,28 @@ fn main() {
     );
     let hash = x.iter().fold(0u64, |h, v| h.rotate_left(5) ^ v.to_bits());
     println!("solution hash {hash:016x}");
+    // Two right-hand sides in one pass (the second is the first reversed): each solution must
+    // be the one-at-a-time solution, bit for bit.
+    let b2: Vec<f64> = b.iter().rev().copied().collect();
+    let mut x2 = b2.clone();
+    kkt.solve(&mut x2, 0);
+    let (mut p1, mut p2) = (b.clone(), b2.clone());
+    let (mut best, t) = (f64::INFINITY, Instant::now());
+    for _ in 0..reps {
+        p1.copy_from_slice(&b);
+        p2.copy_from_slice(&b2);
+        let t1 = Instant::now();
+        kkt.solve_pair(&mut p1, &mut p2, 0);
+        best = best.min(t1.elapsed().as_secs_f64());
+    }
+    println!(
+        "two right-hand sides in one pass: best {:.3} ms, mean {:.3} ms; {}",
+        best * 1e3,
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64,
+        if p1 == x && p2 == x2 {
+            "each solution identical to its own solve"
+        } else {
+            "SOLUTIONS DIFFER from their own solves"
+        }
+    );
 }

@@ -1027,8 +1027,15 @@ pub(crate) fn solve_inner(
             // along the affine-scaling step (μ = 0); the quality function also along the
             // centring step (the step's part that is linear in μ).
             let avg = complementarity_sum(&w, &z_l, &z_u, &bounds) / nz;
+            // The quality function's two solves share their passes over the factor.
             newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, 0.0);
-            let residual_aff = solve_direction(&mut kkt, &mut rhs, options, tail);
+            let (residual_aff, residual_avg) = match options.mu_oracle {
+                MuOracle::QualityFunction => {
+                    newton_rhs(&mut full_avg, &nlp.grad, &jty, &c, &w, &bounds, &fixed, avg);
+                    solve_direction_pair(&mut kkt, &mut rhs, &mut full_avg, options, tail)
+                }
+                MuOracle::Probing => (solve_direction(&mut kkt, &mut rhs, options, tail), 0.0),
+            };
             step_aff.copy_from_slice(&rhs[..nw]);
             let sigma = match options.mu_oracle {
                 MuOracle::Probing => {
@@ -1048,12 +1055,9 @@ pub(crate) fn solve_inner(
                 }
                 MuOracle::QualityFunction => {
                     full_aff.copy_from_slice(&rhs);
-                    newton_rhs(&mut rhs, &nlp.grad, &jty, &c, &w, &bounds, &fixed, avg);
-                    let residual_avg = solve_direction(&mut kkt, &mut rhs, options, tail);
-                    full_avg.copy_from_slice(&rhs);
                     combination = Some((residual_aff, residual_avg, avg));
                     for i in 0..nw {
-                        step_cen[i] = rhs[i] - step_aff[i];
+                        step_cen[i] = full_avg[i] - step_aff[i];
                     }
                     quality.load(&w, &z_l, &z_u, &bounds, &step_aff, &step_cen, avg);
                     quality.tau = C.tau_min.max(1.0 - err0);
@@ -1550,6 +1554,27 @@ fn solve_direction(
             options.tail_gmres_steps,
         ),
         None => kkt.solve(rhs, options.max_refinement_steps),
+    }
+}
+
+/// [`solve_direction`] for two right-hand sides, sharing the passes over the factor; each
+/// result is the one `solve_direction` gives it alone.
+fn solve_direction_pair(
+    kkt: &mut KktSolver,
+    rhs1: &mut [f64],
+    rhs2: &mut [f64],
+    options: &Options,
+    tail: Option<&[f64]>,
+) -> (f64, f64) {
+    match tail {
+        Some(removed) => kkt.solve_unregularised_pair(
+            rhs1,
+            rhs2,
+            options.max_refinement_steps,
+            removed,
+            options.tail_gmres_steps,
+        ),
+        None => kkt.solve_pair(rhs1, rhs2, options.max_refinement_steps),
     }
 }
 

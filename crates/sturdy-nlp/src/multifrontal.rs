@@ -97,7 +97,10 @@ pub(crate) struct Multifrontal {
     positions: Vec<usize>,
     work: Vec<f64>,
     work2: Vec<f64>,
+    /// The solve's right-hand sides in the factor's order, interleaved, and one front's
+    /// rows of them.
     x: Vec<f64>,
+    local_rhs: Vec<f64>,
     /// Pivots delayed in the last factorisation (a measure of the pivoting it needed).
     delayed_pivots: usize,
     /// Symmetric equilibration `S` (per permuted index): the factor is of `S K S`, whose rows
@@ -245,6 +248,7 @@ impl Multifrontal {
             work: Vec::new(),
             work2: Vec::new(),
             x: vec![0.0; n],
+            local_rhs: Vec::new(),
             delayed_pivots: 0,
             row_scale: vec![1.0; n],
             row_max: vec![0.0; n],
@@ -793,66 +797,105 @@ impl Multifrontal {
 
     /// Solves `K x = b` in place with the last factorisation.
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
+        self.solve_columns::<1>([b]);
+    }
+
+    /// Solves `K x = b` for two right-hand sides at once, in place: one pass over the factor
+    /// for both. Each column's result is the one [`Multifrontal::solve`] gives it alone, to the
+    /// bit (the same operations in the same order, per column).
+    pub(crate) fn solve_two(&mut self, b1: &mut [f64], b2: &mut [f64]) {
+        self.solve_columns::<2>([b1, b2]);
+    }
+
+    /// `K` right-hand sides, interleaved in the scratch (`x[K i..K i + K]` holds row `i` of all
+    /// of them) so that each entry of `L` is loaded once for all.
+    fn solve_columns<const K: usize>(&mut self, b: [&mut [f64]; K]) {
+        let n = self.n;
+        self.x.resize(n * K, 0.0);
         let x = &mut self.x;
-        for i in 0..self.n {
-            x[i] = b[self.forward[i]] * self.row_scale[i];
+        for i in 0..n {
+            for (r, br) in b.iter().enumerate() {
+                x[K * i + r] = br[self.forward[i]] * self.row_scale[i];
+            }
         }
-        // Each front's rows are gathered into a dense vector, solved with its dense columns
+        // Each front's rows are gathered into a dense block, solved with its dense columns
         // (contiguous inner loops), and scattered back.
-        let local = &mut self.work;
+        let local = &mut self.local_rhs;
+        local.resize(self.fronts.iter().map(|f| f.m).max().unwrap_or(0) * K, 0.0);
         // Forward, L y = b, front by front, and with each front's pivots final, D z = y on
         // them (no later front touches a pivot row).
         for f in &self.fronts {
             let rows = &self.rows[f.rows_start..f.rows_start + f.m];
-            local.clear();
-            local.extend(rows.iter().map(|&r| x[r]));
+            let local = &mut local[..f.m * K];
+            for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
+                l.copy_from_slice(&x[K * r..K * r + K]);
+            }
             for j in 0..f.npiv {
-                let yj = local[j];
-                if yj == 0.0 {
+                let mut yj = [0.0f64; K];
+                yj.copy_from_slice(&local[K * j..K * j + K]);
+                if yj.iter().all(|&y| y == 0.0) {
                     continue;
                 }
                 let start = f.l_start + column_offset(f.m, j);
                 let l = &self.l[start..start + f.m - j - 1];
-                for (xi, &li) in local[j + 1..].iter_mut().zip(l) {
-                    *xi -= li * yj;
+                for (xi, &li) in local[K * (j + 1)..].chunks_exact_mut(K).zip(l) {
+                    for (xr, &y) in xi.iter_mut().zip(&yj) {
+                        *xr -= li * y;
+                    }
                 }
             }
             let mut j = 0;
             while j < f.npiv {
                 let off = self.d_off[f.d_start + j];
                 if off == 0.0 {
-                    local[j] /= self.d_diag[f.d_start + j];
+                    let d = self.d_diag[f.d_start + j];
+                    for y in &mut local[K * j..K * j + K] {
+                        *y /= d;
+                    }
                     j += 1;
                 } else {
                     let (a, c) = (self.d_diag[f.d_start + j], self.d_diag[f.d_start + j + 1]);
                     let det = a * c - off * off;
-                    let (y1, y2) = (local[j], local[j + 1]);
-                    local[j] = (c * y1 - off * y2) / det;
-                    local[j + 1] = (a * y2 - off * y1) / det;
+                    for r in 0..K {
+                        let (y1, y2) = (local[K * j + r], local[K * (j + 1) + r]);
+                        local[K * j + r] = (c * y1 - off * y2) / det;
+                        local[K * (j + 1) + r] = (a * y2 - off * y1) / det;
+                    }
                     j += 2;
                 }
             }
-            for (&r, &v) in rows.iter().zip(local.iter()) {
-                x[r] = v;
+            for (&r, v) in rows.iter().zip(local.chunks_exact(K)) {
+                x[K * r..K * r + K].copy_from_slice(v);
             }
         }
         // Backward: Lᵀ x = z, fronts in reverse.
         for f in self.fronts.iter().rev() {
             let rows = &self.rows[f.rows_start..f.rows_start + f.m];
-            local.clear();
-            local.extend(rows.iter().map(|&r| x[r]));
+            let local = &mut local[..f.m * K];
+            for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
+                l.copy_from_slice(&x[K * r..K * r + K]);
+            }
             for j in (0..f.npiv).rev() {
                 let start = f.l_start + column_offset(f.m, j);
                 let l = &self.l[start..start + f.m - j - 1];
-                let sum: f64 = l.iter().zip(&local[j + 1..]).map(|(a, b)| a * b).sum();
-                local[j] -= sum;
+                let mut sum = [0.0f64; K];
+                for (&li, xi) in l.iter().zip(local[K * (j + 1)..].chunks_exact(K)) {
+                    for (s, &xr) in sum.iter_mut().zip(xi) {
+                        *s += li * xr;
+                    }
+                }
+                for (y, s) in local[K * j..K * j + K].iter_mut().zip(sum) {
+                    *y -= s;
+                }
             }
-            for (&r, &v) in rows[..f.npiv].iter().zip(local.iter()) {
-                x[r] = v;
+            for (&r, v) in rows[..f.npiv].iter().zip(local.chunks_exact(K)) {
+                x[K * r..K * r + K].copy_from_slice(v);
             }
         }
-        for i in 0..self.n {
-            b[self.forward[i]] = x[i] * self.row_scale[i];
+        for (r, br) in b.into_iter().enumerate() {
+            for i in 0..n {
+                br[self.forward[i]] = x[K * i + r] * self.row_scale[i];
+            }
         }
     }
 }
@@ -1133,7 +1176,9 @@ mod tests {
     fn random_pattern(seed: u64, nx: usize, nc: usize) -> (Vec<usize>, Vec<usize>, Vec<bool>) {
         let mut state = seed;
         let mut next = |k: usize| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 33) as usize) % k
         };
         let n = nx + nc;
@@ -1178,7 +1223,9 @@ mod tests {
                     let (pb, pe) = (mf.sn_begin[p], mf.sn_begin[p + 1]);
                     let pp = &mf.sn_pattern[mf.sn_pattern_ptr[p]..mf.sn_pattern_ptr[p + 1]];
                     assert!(
-                        pattern.iter().all(|r| (pb..pe).contains(r) || pp.contains(r)),
+                        pattern
+                            .iter()
+                            .all(|r| (pb..pe).contains(r) || pp.contains(r)),
                         "seed {seed}: supernode {s}'s rows outside its parent {p}"
                     );
                 }
@@ -1192,12 +1239,19 @@ mod tests {
                 let s = sn_of[col];
                 let pattern = &mf.sn_pattern[mf.sn_pattern_ptr[s]..mf.sn_pattern_ptr[s + 1]];
                 for &r in &mf.a_row[mf.a_col_ptr[col]..mf.a_col_ptr[col + 1]] {
-                    assert!(r < mf.sn_begin[s + 1] || pattern.contains(&r), "seed {seed}");
+                    assert!(
+                        r < mf.sn_begin[s + 1] || pattern.contains(&r),
+                        "seed {seed}"
+                    );
                 }
             }
             // Supernodes were merged: these sparse random patterns have fundamental supernodes
             // of one or two columns, and the merged fronts average more than four.
-            assert!(4 * ns < nx + nc, "seed {seed}: {ns} fronts for order {}", nx + nc);
+            assert!(
+                4 * ns < nx + nc,
+                "seed {seed}: {ns} fronts for order {}",
+                nx + nc
+            );
         }
     }
 }
