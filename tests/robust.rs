@@ -189,6 +189,52 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
     assert!(r1.iter().all(|x| x.abs() < 1e-6), "{r1:?}");
 }
 
+/// A re-plan stopped by its iteration limit is not taken for a failure to handle the push when
+/// a verified motion exists: the feasibility re-solve from its last iterate (Table I's second
+/// chance) converges, and its re-plan passes the f64 verifier with the push included.
+#[test]
+fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
+    use sturdy_task::{feasibility_replan, reject, Push, PushDuration, Strategy};
+    let task = task("stand_shift");
+    let reference = solve_task(&task).unwrap().trajectory;
+    let push = Push {
+        knot: 25,
+        force: vec![-300.0, 25.0],
+        duration: PushDuration::Knot,
+    };
+    let backend = sturdy_nlp::Backend::default();
+    // The same re-plan with an iteration limit of 3: it stops far from converged.
+    let mut capped = task.clone();
+    capped.task.solver.max_iter = 3;
+    let failed = reject(&capped, &reference, &push, Strategy::NonRobust, backend).unwrap();
+    assert_eq!(failed.rejection.stage.status, "MaxIterations");
+    let v = verify(&failed.task, &failed.outcome.trajectory);
+    assert!(
+        v.dynamics > 1e-6,
+        "the capped re-plan is already feasible: {v:?}"
+    );
+    let (check, trajectory) = feasibility_replan(
+        &task,
+        &reference,
+        &push,
+        &failed.outcome.trajectory,
+        backend,
+    )
+    .unwrap();
+    println!("feasibility re-solve: {check:?}");
+    assert!(check.verified, "{check:?}");
+    // Independently of the flag: the re-solve's motion, checked here with the push.
+    let sub = sturdy_task::replan_task(&task, &reference, &push, Strategy::NonRobust).unwrap();
+    let v = verify(&sub, &trajectory);
+    assert!(
+        v.holds(
+            sturdy_task::VERIFIED_TOLERANCE,
+            sturdy_task::VERIFIED_TOLERANCE
+        ),
+        "{v:?}"
+    );
+}
+
 /// The largest push as one NLP (its magnitude a variable, maximised; Table I's cross-check),
 /// on the walk, held from knot 16 (single stance) on: from a handled push it ends `Optimal`
 /// above its start, its re-plan passes the f64 verifier with the push included, and twice that

@@ -129,8 +129,25 @@ pub fn run(args: Args) -> Result<bool, String> {
         .map_err(|e| e.to_string())?;
         println!("bisection ({:?} push, {:?} re-plan):", duration, strategy);
         for s in &found.steps {
+            let second = match &s.feasibility {
+                Some(f) => format!(
+                    "; feasibility re-solve {} after {} iterations, residual {:.1e}{}",
+                    f.status,
+                    f.iterations,
+                    f.residual,
+                    if f.verified {
+                        ", verified: handled"
+                    } else {
+                        ""
+                    }
+                ),
+                None if s.handled && s.status != "Optimal" && s.status != "Acceptable" => {
+                    "; its last iterate verified: handled".into()
+                }
+                None => String::new(),
+            };
             println!(
-                "  {:>10.1} N: {} after {} iterations",
+                "  {:>10.1} N: {} after {} iterations{second}",
                 s.magnitude, s.status, s.iterations
             );
         }
@@ -146,8 +163,8 @@ pub fn run(args: Args) -> Result<bool, String> {
         );
         if let Some(nlp) = &found.nlp {
             println!(
-                "as one NLP (push magnitude maximised, from {:.1} N): {} after {} iterations, {:.1} N{}",
-                found.rejected,
+                "as one NLP (push magnitude maximised, from the converged re-plan of {:.1} N): {} after {} iterations, {:.1} N{}",
+                nlp.start,
                 nlp.status,
                 nlp.iterations,
                 nlp.magnitude,

@@ -255,6 +255,77 @@ pub struct BisectionStep {
     pub status: String,
     /// Its iterations.
     pub iterations: usize,
+    /// For a re-plan that did not converge: the feasibility re-solve from its last iterate
+    /// ([`feasibility_replan`]), when one was run.
+    #[serde(default)]
+    pub feasibility: Option<FeasibilityCheck>,
+    /// Whether the push was handled: the re-plan converged, or a re-plan that does not (its
+    /// last iterate, or the feasibility re-solve's) passes the f64 verifier to
+    /// [`VERIFIED_TOLERANCE`].
+    #[serde(default)]
+    pub handled: bool,
+}
+
+/// What a feasibility re-solve found ([`feasibility_replan`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FeasibilityCheck {
+    /// Solver status of the re-solve.
+    pub status: String,
+    /// Its iterations.
+    pub iterations: usize,
+    /// Whether its last iterate passes the f64 verifier (push included) to
+    /// [`VERIFIED_TOLERANCE`]: a re-plan that handles the push, if not an optimal one.
+    pub verified: bool,
+    /// The verifier's largest dynamics residual at that iterate (N or N m).
+    pub residual: f64,
+}
+
+/// The tolerance of the f64 verifier (dynamics residual, defects, stance, friction, limits,
+/// conditions; the stance drift too) by which a re-plan that did not converge still counts as
+/// handling its push: the tasks' own end-to-end tests use the same 1e-6.
+pub const VERIFIED_TOLERANCE: f64 = 1e-6;
+
+/// A failed re-plan's second chance: the non-robust re-plan of `push` with its cost weights
+/// scaled by 1e-6 (the objective then only picks among feasible motions, and keeps the
+/// reduced Hessian positive definite in the torques and forces), started from `start`, a
+/// re-plan trajectory from the same knot (the bisection passes the motion of its largest
+/// handled push: the nearest feasible one it knows; else the failed re-plan's last iterate). A
+/// verified re-solve shows that the push is feasible and the failure was the optimiser's; a
+/// `LocallyInfeasible` one is a second infeasibility verdict, from another start.
+pub fn feasibility_replan(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    push: &Push,
+    start: &Trajectory,
+    backend: Backend,
+) -> Result<(FeasibilityCheck, Trajectory), TaskError> {
+    let mut sub = replan_task(task, reference, push, Strategy::NonRobust)?;
+    let costs = &mut sub.task.costs;
+    costs.torque *= 1e-6;
+    costs.force *= 1e-6;
+    costs.acceleration *= 1e-6;
+    costs.track.iter_mut().for_each(|t| t.weight *= 1e-6);
+    let options = warm_options(&sub, None);
+    // A robust re-plan's trajectory carries its K̄, ρ and slack, which this re-plan has not.
+    let mut start = start.clone();
+    start.robust = None;
+    let (_, trajectory, stage) = solve_stage(&sub, &start, "feasibility", &options, backend);
+    let check = crate::verify(&sub, &trajectory);
+    log::info!(
+        "feasibility re-solve: {} after {} iterations; {}",
+        stage.status,
+        stage.iterations,
+        check.summary()
+    );
+    Ok((
+        FeasibilityCheck {
+            status: stage.status,
+            iterations: stage.iterations,
+            verified: check.holds(VERIFIED_TOLERANCE, VERIFIED_TOLERANCE),
+            residual: check.dynamics,
+        },
+        trajectory,
+    ))
 }
 
 /// The largest push as one NLP: the re-plan with the push's magnitude `α` a variable and
@@ -266,6 +337,9 @@ pub struct PushNlp {
     pub status: String,
     /// The push magnitude at the last iterate (N).
     pub magnitude: f64,
+    /// The magnitude of the start's push (N): the largest push whose re-plan converged.
+    #[serde(default)]
+    pub start: f64,
     /// The weight `w` (per N).
     pub weight: f64,
     /// Iterations.
@@ -281,12 +355,14 @@ pub struct PushNlp {
 /// The largest push.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LargestPush {
-    /// The largest magnitude that was rejected (N).
+    /// The largest magnitude that was handled (N): its re-plan converged, or a verified
+    /// motion was found for it (see [`BisectionStep::handled`]).
     pub rejected: f64,
     /// The smallest that was not (N).
     pub failed: f64,
-    /// Whether every failure bracketing the result was a proof of infeasibility
-    /// (`LocallyInfeasible`) rather than an iteration cap or a solver failure.
+    /// Whether the failure bracketing the result is an infeasibility verdict: its feasibility
+    /// re-solve ended `LocallyInfeasible` (rather than at an iteration cap or another solver
+    /// failure). A local method's verdict, not a proof.
     pub failure_is_infeasibility: bool,
     /// Every step, in order.
     pub steps: Vec<BisectionStep>,
@@ -311,8 +387,10 @@ pub fn largest_push(
     backend: Backend,
 ) -> Result<LargestPush, TaskError> {
     let mut steps = Vec::new();
-    // The re-plan of the largest push handled so far: the NLP's start.
+    // The re-plan of the largest push that converged so far (the NLP's start), and the motion
+    // of the largest push handled so far (a feasibility re-solve's start).
     let mut best: Option<Replanned> = None;
+    let mut nearest: Option<Trajectory> = None;
     let mut attempt = |magnitude: f64| -> Result<(bool, String), TaskError> {
         let push = Push {
             knot,
@@ -321,21 +399,48 @@ pub fn largest_push(
         };
         let replanned = reject(task, reference, &push, strategy, backend)?;
         let r = replanned.rejection.clone();
-        // Each success is larger than the ones before it (doubling, then bisecting above `lo`).
-        if r.rejected() {
-            best = Some(replanned);
-        }
         log::info!(
             "push {magnitude:.1} N: {} after {} iterations",
             r.stage.status,
             r.stage.iterations
         );
+        // A re-plan that did not converge still handles the push if a verified motion exists:
+        // its own last iterate, or that of a feasibility re-solve from the largest handled
+        // push's motion (or, before one, from the failed last iterate).
+        let mut feasibility = None;
+        let own_verified = r.rejected()
+            || crate::verify(&replanned.task, &replanned.outcome.trajectory)
+                .holds(VERIFIED_TOLERANCE, VERIFIED_TOLERANCE);
+        let mut handled = own_verified;
+        if own_verified {
+            nearest = Some(replanned.outcome.trajectory.clone());
+        } else {
+            let start = nearest.as_ref().unwrap_or(&replanned.outcome.trajectory);
+            let (check, motion) = feasibility_replan(task, reference, &push, start, backend)?;
+            handled = check.verified;
+            if handled {
+                nearest = Some(motion);
+            }
+            feasibility = Some(check);
+        }
+        // Each success is larger than the ones before it (doubling, then bisecting above `lo`).
+        if r.rejected() {
+            best = Some(replanned);
+        }
+        let status = match &feasibility {
+            Some(f) if !handled => {
+                format!("{} (feasibility re-solve: {})", r.stage.status, f.status)
+            }
+            _ => r.stage.status.clone(),
+        };
         steps.push(BisectionStep {
             magnitude,
             status: r.stage.status.clone(),
             iterations: r.stage.iterations,
+            feasibility,
+            handled,
         });
-        Ok((r.rejected(), r.stage.status))
+        Ok((handled, status))
     };
     let (mut lo, mut hi) = (0.0, start);
     let mut hi_status = String::new();
@@ -348,7 +453,10 @@ pub fn largest_push(
         lo = hi;
         hi *= 2.0;
     }
-    let mut infeasible = hi_status == "LocallyInfeasible";
+    // A failure is an infeasibility verdict when its feasibility re-solve ended
+    // `LocallyInfeasible` (the re-plan's own verdict alone has been wrong: docs/results.md).
+    let verdict = |status: &str| status.ends_with("re-solve: LocallyInfeasible)");
+    let mut infeasible = verdict(&hi_status);
     while hi - lo > tolerance * hi {
         let mid = 0.5 * (lo + hi);
         let (ok, status) = attempt(mid)?;
@@ -356,7 +464,7 @@ pub fn largest_push(
             lo = mid;
         } else {
             hi = mid;
-            infeasible = status == "LocallyInfeasible";
+            infeasible = verdict(&status);
         }
     }
     let nlp = match &best {
@@ -402,6 +510,7 @@ pub fn largest_push_nlp(
     };
     let mut sub = replan_task(task, reference, &unit, start.rejection.strategy)?;
     let weight = 1e4 * start.rejection.stage.objective.abs().max(1.0) / magnitude;
+    let start_magnitude = magnitude;
     if let Some(r) = sub.replan.as_mut() {
         r.maximise = Some(MaximisePush {
             weight,
@@ -436,6 +545,7 @@ pub fn largest_push_nlp(
     Ok(PushNlp {
         status: stage.status,
         magnitude,
+        start: start_magnitude,
         weight,
         iterations: stage.iterations,
         constraint_violation: stage.constraint_violation,

@@ -32,8 +32,9 @@ mod transcribe;
 mod verify;
 
 pub use disturb::{
-    largest_push, largest_push_nlp, reject, replan_task, BisectionStep, LargestPush, Push,
-    PushDuration, PushNlp, Rejection, Replanned, Strategy,
+    feasibility_replan, largest_push, largest_push_nlp, reject, replan_task, BisectionStep,
+    FeasibilityCheck, LargestPush, Push, PushDuration, PushNlp, Rejection, Replanned, Strategy,
+    VERIFIED_TOLERANCE,
 };
 pub use error::{closest, TaskError};
 pub use guess::{initial_guess, RobustKnots, Trajectory};
