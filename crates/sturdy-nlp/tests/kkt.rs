@@ -499,3 +499,41 @@ fn gmres_does_not_blow_up_on_an_exactly_singular_matrix() {
         );
     }
 }
+
+#[test]
+fn a_pair_of_right_hand_sides_gives_each_its_own_solution() {
+    // solve_pair and solve_unregularised_pair share their passes over the factor; each result
+    // must be the one-at-a-time result to the bit, residual included, whether the two need
+    // the same number of refinement or GMRES steps or not (the second right-hand side is
+    // scaled by 1e6, so their relative targets differ).
+    let mut rng = Rng(11);
+    for trial in 0..40 {
+        let (nx, nc) = (20 + trial % 30, 5 + trial % 11);
+        let (pattern, values, _) = random_kkt(&mut rng, nx, nc, 0.5, 1e-8);
+        let n = nx + nc;
+        let mut kkt = KktSolver::analyze_kkt(n, nx, &pattern, Factorization::Pivoting).unwrap();
+        kkt.factorize(&values, &vec![0.0; n]).unwrap();
+        let b1: Vec<f64> = (0..n).map(|_| rng.f()).collect();
+        let b2: Vec<f64> = (0..n).map(|_| 1e6 * rng.f()).collect();
+        let (mut x1, mut x2) = (b1.clone(), b2.clone());
+        let r1 = kkt.solve(&mut x1, 3);
+        let r2 = kkt.solve(&mut x2, 3);
+        let (mut p1, mut p2) = (b1.clone(), b2.clone());
+        let (q1, q2) = kkt.solve_pair(&mut p1, &mut p2, 3);
+        assert_eq!((p1.as_slice(), q1), (x1.as_slice(), r1), "trial {trial}");
+        assert_eq!((p2.as_slice(), q2), (x2.as_slice(), r2), "trial {trial}");
+        // With GMRES towards the matrix with 1e-4 less on the constraint rows' diagonal (far
+        // enough from the factored one that GMRES has work to do on both).
+        let removed: Vec<f64> = (0..n).map(|i| if i >= nx { 1e-4 } else { 0.0 }).collect();
+        let (mut x1, mut x2) = (b1.clone(), b2.clone());
+        kkt.solve_unregularised(&mut x1, 3, &removed, 5);
+        kkt.solve_unregularised(&mut x2, 3, &removed, 5);
+        let mut plain = b1.clone();
+        kkt.solve(&mut plain, 3);
+        assert_ne!(plain, x1, "trial {trial}: GMRES did nothing");
+        let (mut p1, mut p2) = (b1.clone(), b2.clone());
+        kkt.solve_unregularised_pair(&mut p1, &mut p2, 3, &removed, 5);
+        assert_eq!(p1, x1, "trial {trial}");
+        assert_eq!(p2, x2, "trial {trial}");
+    }
+}
