@@ -148,7 +148,7 @@ pub struct Solution {
     pub stats: Stats,
 }
 
-/// Timings of a solve, in seconds.
+/// Timings of a solve, in seconds (a restoration phase's linear algebra included).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Stats {
     /// Wall-clock time of the whole solve.
@@ -465,6 +465,7 @@ pub(crate) fn solve_inner(
         grad: vec![0.0; nw],
         lambda_buf: vec![0.0; m],
         evals_time: 0.0,
+        nested: Stats::default(),
     };
     let mut w = x0.clone();
     {
@@ -1505,6 +1506,7 @@ pub(crate) fn solve_inner(
         last_errors.log();
     }
     // A restoration's summary is its caller's to report.
+    let linalg_time = linalg_time + nlp.nested.linalg_time;
     log::log!(
         if depth == 0 {
             log::Level::Info
@@ -1529,9 +1531,9 @@ pub(crate) fn solve_inner(
             total_time: total,
             eval_time: nlp.evals_time,
             linalg_time,
-            factorizations,
-            factor_time: kkt.factor_seconds(),
-            solves: kkt.solve_count(),
+            factorizations: factorizations + nlp.nested.factorizations,
+            factor_time: kkt.factor_seconds() + nlp.nested.factor_time,
+            solves: kkt.solve_count() + nlp.nested.solves,
             second_order_corrections,
         },
         x,

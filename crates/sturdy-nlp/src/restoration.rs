@@ -440,6 +440,13 @@ fn restoration_pass(
         }
     };
     let sol = solve_inner(&mut r, &inner, None, Some(&mut keep_going), 1);
+    drop(r);
+    // Its linear algebra is the main solve's too.
+    let (nested, inner_stats) = (&mut nlp.nested, &sol.stats);
+    nested.linalg_time += inner_stats.linalg_time;
+    nested.factorizations += inner_stats.factorizations;
+    nested.factor_time += inner_stats.factor_time;
+    nested.solves += inner_stats.solves;
     log::debug!(
         "restoration: {:?} after {} iterations",
         sol.status,

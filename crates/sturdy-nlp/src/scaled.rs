@@ -32,6 +32,9 @@ pub(crate) struct Nlp<'p> {
     pub(crate) grad: Vec<f64>,
     pub(crate) lambda_buf: Vec<f64>,
     pub(crate) evals_time: f64,
+    /// The linear algebra of nested solves on this problem's behalf (restoration phases,
+    /// which factor their own KKT matrices): added to the solve's figures at its end.
+    pub(crate) nested: crate::ipm::Stats,
 }
 
 impl Nlp<'_> {

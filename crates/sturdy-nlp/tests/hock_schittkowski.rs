@@ -1097,6 +1097,20 @@ fn infeasible_problems_end_locally_infeasible() {
         // Declared by a restoration phase that converged to a stationary point of the violation.
         assert!(sol.restorations >= 1, "{name}");
         assert!(sol.constraint_violation > 0.1, "{name}");
+        // The restoration's own linear algebra is counted too: every iteration, of the main
+        // problem or of the restoration, factors the KKT matrix at least once and solves
+        // with it, and the parts stay within the whole.
+        let st = sol.stats;
+        assert!(
+            st.factorizations >= sol.iterations,
+            "{name}: {st:?}, {} iterations",
+            sol.iterations
+        );
+        assert!(st.solves >= sol.iterations, "{name}: {st:?}");
+        assert!(
+            st.factor_time <= st.linalg_time && st.linalg_time <= st.total_time,
+            "{name}: {st:?}"
+        );
     }
 }
 
