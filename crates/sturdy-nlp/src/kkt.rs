@@ -202,10 +202,7 @@ impl Gmres {
             buf.resize(len, 0.0);
         }
         self.done = 0;
-        kkt.multiply_without(x, &mut self.r, removed);
-        for (ri, bi) in self.r.iter_mut().zip(b) {
-            *ri = bi - *ri;
-        }
+        kkt.residual_without(x, b, &mut self.r, removed);
         self.start = max_norm(&self.r);
         // Nothing to do below the target of iterative refinement (1e-10 of the right-hand
         // side). Once started, the steps go on to 1e-13: the directions they are for hardly
@@ -295,10 +292,7 @@ impl Gmres {
                 *wi += yl * zi;
             }
         }
-        kkt.multiply_without(&self.w, &mut self.r, removed);
-        for (ri, bi) in self.r.iter_mut().zip(b) {
-            *ri = bi - *ri;
-        }
+        kkt.residual_without(&self.w, b, &mut self.r, removed);
         let end = max_norm(&self.r);
         let start = self.start;
         if end < start {
@@ -755,6 +749,14 @@ impl KktSolver {
             self.refinement[1].b = b2;
         }
         residuals
+    }
+
+    /// `r = b − (K − diag(removed)) x`.
+    fn residual_without(&self, x: &[f64], b: &[f64], r: &mut [f64], removed: &[f64]) {
+        self.multiply_without(x, r, removed);
+        for (ri, bi) in r.iter_mut().zip(b) {
+            *ri = bi - *ri;
+        }
     }
 
     /// `y = (K − diag(removed)) x`.

@@ -101,6 +101,8 @@ pub(crate) struct Multifrontal {
     /// rows of them.
     x: Vec<f64>,
     local_rhs: Vec<f64>,
+    /// Rows of the largest front of the last factorisation (the solve's scratch size).
+    max_front: usize,
     /// Pivots delayed in the last factorisation (a measure of the pivoting it needed).
     delayed_pivots: usize,
     /// Symmetric equilibration `S` (per permuted index): the factor is of `S K S`, whose rows
@@ -249,6 +251,7 @@ impl Multifrontal {
             work2: Vec::new(),
             x: vec![0.0; n],
             local_rhs: Vec::new(),
+            max_front: 0,
             delayed_pivots: 0,
             row_scale: vec![1.0; n],
             row_max: vec![0.0; n],
@@ -306,6 +309,7 @@ impl Multifrontal {
                 };
             }
         }
+        self.max_front = self.fronts.iter().map(|f| f.m).max().unwrap_or(0);
         self.inertia()
     }
 
@@ -821,7 +825,7 @@ impl Multifrontal {
         // Each front's rows are gathered into a dense block, solved with its dense columns
         // (contiguous inner loops), and scattered back.
         let local = &mut self.local_rhs;
-        local.resize(self.fronts.iter().map(|f| f.m).max().unwrap_or(0) * K, 0.0);
+        local.resize(self.max_front * K, 0.0);
         // Forward, L y = b, front by front, and with each front's pivots final, D z = y on
         // them (no later front touches a pivot row).
         for f in &self.fronts {

@@ -391,7 +391,7 @@ pub fn largest_push(
     // of the largest push handled so far (a feasibility re-solve's start).
     let mut best: Option<Replanned> = None;
     let mut nearest: Option<Trajectory> = None;
-    let mut attempt = |magnitude: f64| -> Result<(bool, String), TaskError> {
+    let mut attempt = |magnitude: f64| -> Result<(bool, bool), TaskError> {
         let push = Push {
             knot,
             force: direction.iter().map(|d| d * magnitude).collect(),
@@ -427,12 +427,11 @@ pub fn largest_push(
         if r.rejected() {
             best = Some(replanned);
         }
-        let status = match &feasibility {
-            Some(f) if !handled => {
-                format!("{} (feasibility re-solve: {})", r.stage.status, f.status)
-            }
-            _ => r.stage.status.clone(),
-        };
+        // An infeasibility verdict: the feasibility re-solve, too, found no feasible motion.
+        let verdict = !handled
+            && feasibility
+                .as_ref()
+                .is_some_and(|f| f.status == "LocallyInfeasible");
         steps.push(BisectionStep {
             magnitude,
             status: r.stage.status.clone(),
@@ -440,31 +439,27 @@ pub fn largest_push(
             feasibility,
             handled,
         });
-        Ok((handled, status))
+        Ok((handled, verdict))
     };
     let (mut lo, mut hi) = (0.0, start);
-    let mut hi_status = String::new();
+    let mut infeasible = false;
     for _ in 0..12 {
-        let (ok, status) = attempt(hi)?;
+        let (ok, verdict) = attempt(hi)?;
         if !ok {
-            hi_status = status;
+            infeasible = verdict;
             break;
         }
         lo = hi;
         hi *= 2.0;
     }
-    // A failure is an infeasibility verdict when its feasibility re-solve ended
-    // `LocallyInfeasible` (the re-plan's own verdict alone has been wrong: docs/results.md).
-    let verdict = |status: &str| status.ends_with("re-solve: LocallyInfeasible)");
-    let mut infeasible = verdict(&hi_status);
     while hi - lo > tolerance * hi {
         let mid = 0.5 * (lo + hi);
-        let (ok, status) = attempt(mid)?;
+        let (ok, verdict) = attempt(mid)?;
         if ok {
             lo = mid;
         } else {
             hi = mid;
-            infeasible = verdict(&status);
+            infeasible = verdict;
         }
     }
     let nlp = match &best {
