@@ -13,6 +13,9 @@
 //! parent front. The factorisation is then `P K Pᵀ = L D Lᵀ` with `D` block diagonal (1x1 and
 //! 2x2 blocks), and its inertia is that of `D` by Sylvester's law.
 //!
+//! Independent subtrees of the assembly tree are factored in parallel, on rayon's threads (see
+//! [`Schedule`]), with the same factor, to the bit, as on one thread.
+//!
 //! The ordering and the supernodes come from faer's symbolic Cholesky analysis (AMD), once per
 //! structure. The dense kernels are plain loops over column-major fronts: the trajectory
 //! problems' fronts are small (tens of rows), where blocking does not pay.
@@ -27,6 +30,8 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use crate::kkt::{Inertia, KktError};
 
@@ -45,6 +50,8 @@ struct FrontFactor {
     l_start: usize,
     /// Start of the front's pivots in `d_diag` and `d_off`.
     d_start: usize,
+    /// The worker whose `rows`, `l`, `d_diag` and `d_off` these index.
+    worker: usize,
 }
 
 /// What a front passes to its parent: the rows of its Schur complement (the delayed pivots
@@ -58,15 +65,12 @@ struct Contribution {
     values: Vec<f64>,
 }
 
-/// A symmetric matrix analysed once (ordering, supernodes, tree) and factored many times.
-pub(crate) struct Multifrontal {
+/// The assembly tree and the matrix's pattern in the factor's order: fixed by the analysis.
+struct Tree {
     n: usize,
-    /// `forward[i]`: the original index of permuted index `i`.
-    forward: Vec<usize>,
-    /// The permuted lower triangle by column: rows, and the entry of the caller's values.
+    /// The permuted lower triangle by column: rows (the values are [`Multifrontal`]'s).
     a_col_ptr: Vec<usize>,
     a_row: Vec<usize>,
-    a_src: Vec<usize>,
     /// Supernode `s` owns permuted columns `sn_begin[s]..sn_begin[s + 1]`; the rows of its
     /// front below them are `sn_pattern[sn_pattern_ptr[s]..sn_pattern_ptr[s + 1]]`.
     sn_begin: Vec<usize>,
@@ -76,15 +80,43 @@ pub(crate) struct Multifrontal {
     child_ptr: Vec<usize>,
     children: Vec<usize>,
     parent: Vec<Option<usize>>,
-    /// Threshold `u` of the pivot test.
-    pivot_tol: f64,
-    // Numeric factor, reused across factorisations.
+    /// The worker that factors each supernode (see [`Schedule`]).
+    owner: Vec<usize>,
+    /// Whether supernode `s` leaves its Schur complement in its front for its parent, the
+    /// next front of the same worker, to read in place (instead of copying it out).
+    in_place: Vec<bool>,
+    schedule: Schedule,
+}
+
+/// Which worker factors what. Subtrees of the assembly tree are independent (a front reads
+/// only its children's complements), so disjoint subtrees are factored in parallel, one
+/// group of them per worker; the fronts above them (the `top`) follow on one worker. Each
+/// front's arithmetic is the same whoever factors it, so the factor is identical, to the bit,
+/// for any schedule.
+#[derive(Default)]
+struct Schedule {
+    /// Per parallel worker, its supernodes in postorder (whole subtrees).
+    parallel: Vec<Vec<usize>>,
+    /// The supernodes above the subtrees, in postorder: factored after them, by the worker
+    /// numbered `parallel.len()`.
+    top: Vec<usize>,
+}
+
+/// One worker's part of a factorisation: the factor of the fronts it factored (rows, `L`
+/// columns, `D` blocks), the complements they pass up, and its scratch.
+#[derive(Default)]
+struct Worker {
+    /// Per supernode (only those this worker factors are set).
     fronts: Vec<FrontFactor>,
+    contributions: Vec<Contribution>,
     rows: Vec<usize>,
     l: Vec<f64>,
     d_diag: Vec<f64>,
     d_off: Vec<f64>,
-    contributions: Vec<Contribution>,
+    /// Pivots delayed to a parent front.
+    delayed_pivots: usize,
+    /// Whether the last factorisation met a zero pivot in this worker's fronts.
+    failed: bool,
     // Scratch.
     front: Vec<f64>,
     /// The previous front, kept while its parent (the next front, in the tree's postorder)
@@ -92,11 +124,27 @@ pub(crate) struct Multifrontal {
     /// out first.
     prev_front: Vec<f64>,
     front_rows: Vec<usize>,
+    /// Position of each (permuted) row in the current front.
     local: Vec<usize>,
     /// A child's rows as positions in its parent's front.
     positions: Vec<usize>,
     work: Vec<f64>,
     work2: Vec<f64>,
+}
+
+/// A symmetric matrix analysed once (ordering, supernodes, tree) and factored many times.
+pub(crate) struct Multifrontal {
+    tree: Tree,
+    /// `forward[i]`: the original index of permuted index `i`.
+    forward: Vec<usize>,
+    /// Per entry of the permuted lower triangle, the entry of the caller's values.
+    a_src: Vec<usize>,
+    /// Threshold `u` of the pivot test.
+    pivot_tol: f64,
+    /// The last factorisation's fronts (each says which worker holds its factor).
+    fronts: Vec<FrontFactor>,
+    /// The parallel workers, then the one of the top of the tree.
+    workers: Vec<Worker>,
     /// The solve's right-hand sides in the factor's order, interleaved, and one front's
     /// rows of them.
     x: Vec<f64>,
@@ -223,32 +271,27 @@ impl Multifrontal {
             }
             a_col_ptr.push(a_row.len());
         }
-        Ok(Multifrontal {
+        let tree = Tree {
             n,
-            forward,
             a_col_ptr,
             a_row,
-            a_src,
             sn_begin,
             sn_pattern_ptr,
             sn_pattern,
             child_ptr,
             children,
             parent,
+            owner: Vec::new(),
+            in_place: Vec::new(),
+            schedule: Schedule::default(),
+        };
+        let mut mf = Multifrontal {
+            tree,
+            forward,
+            a_src,
             pivot_tol,
             fronts: vec![FrontFactor::default(); ns],
-            rows: Vec::new(),
-            l: Vec::new(),
-            d_diag: Vec::new(),
-            d_off: Vec::new(),
-            contributions: (0..ns).map(|_| Contribution::default()).collect(),
-            front: Vec::new(),
-            prev_front: Vec::new(),
-            front_rows: Vec::new(),
-            local: vec![usize::MAX; n],
-            positions: Vec::new(),
-            work: Vec::new(),
-            work2: Vec::new(),
+            workers: Vec::new(),
             x: vec![0.0; n],
             local_rhs: Vec::new(),
             max_front: 0,
@@ -256,22 +299,53 @@ impl Multifrontal {
             row_scale: vec![1.0; n],
             row_max: vec![0.0; n],
             scaled: Vec::new(),
-        })
+        };
+        let flops = mf.front_flops();
+        mf.set_workers(parallel_workers(&flops));
+        Ok(mf)
+    }
+
+    /// Multiply-adds of each front's partial factorisation (`Σ_j (m − j)²` over its pivots
+    /// `j`, for a front of `m` rows), from the symbolic structure (delayed pivots aside).
+    fn front_flops(&self) -> Vec<f64> {
+        let t = &self.tree;
+        (0..t.parent.len())
+            .map(|s| {
+                let nc = t.sn_begin[s + 1] - t.sn_begin[s];
+                let m = nc + t.sn_pattern_ptr[s + 1] - t.sn_pattern_ptr[s];
+                (0..nc).map(|j| ((m - j) * (m - j)) as f64).sum()
+            })
+            .collect()
+    }
+
+    /// Plans the factorisation for `workers` parallel workers (none: sequential). The factor
+    /// does not depend on it.
+    fn set_workers(&mut self, workers: usize) {
+        let flops = self.front_flops();
+        let t = &mut self.tree;
+        t.schedule = Schedule::new(&t.parent, &t.child_ptr, &t.children, &flops, workers);
+        t.assign_owners();
+        let (n, ns) = (t.n, t.parent.len());
+        self.workers = (0..=t.schedule.parallel.len())
+            .map(|_| Worker::new(n, ns))
+            .collect();
     }
 
     /// Entries of the factor `L` stored by the last factorisation (those below its unit
     /// diagonal, in the fronts' pivot columns), or the symbolic estimate before one.
     pub(crate) fn factor_nnz(&self) -> usize {
-        if self.l.is_empty() {
+        let stored: usize = self.workers.iter().map(|w| w.l.len()).sum();
+        if stored == 0 {
+            let t = &self.tree;
             (0..self.fronts.len())
                 .map(|s| {
-                    let nc = self.sn_begin[s + 1] - self.sn_begin[s];
-                    let np = self.sn_pattern_ptr[s + 1] - self.sn_pattern_ptr[s];
+                    let nc = t.sn_begin[s + 1] - t.sn_begin[s];
+                    let np = t.sn_pattern_ptr[s + 1] - t.sn_pattern_ptr[s];
                     nc * (nc + 1) / 2 + nc * np
                 })
                 .sum()
         } else {
-            self.l.len()
+            stored
         }
     }
 
@@ -292,24 +366,55 @@ impl Multifrontal {
 
     /// Factors the matrix whose lower-triangle values are `values` (in the order of the CSC
     /// given to [`Multifrontal::analyze`]) and returns the inertia. A zero pivot (an exactly
-    /// singular matrix, or a non-finite entry) stops the factorisation with `zero > 0`.
+    /// singular matrix, or a non-finite entry) stops the factorisation with `zero > 0` (the
+    /// rows not eliminated, a count that depends on how far the parallel workers got).
     pub(crate) fn factorize(&mut self, values: &[f64]) -> Inertia {
-        self.rows.clear();
-        self.l.clear();
-        self.d_diag.clear();
-        self.d_off.clear();
-        self.delayed_pivots = 0;
         self.equilibrate(values);
-        let ns = self.fronts.len();
-        for s in 0..ns {
-            if !self.factor_front(s) {
-                return Inertia {
-                    zero: self.n - self.d_diag.len(),
-                    ..Inertia::default()
-                };
-            }
+        for w in &mut self.workers {
+            w.clear();
+        }
+        let (tree, scaled, u) = (&self.tree, &self.scaled[..], self.pivot_tol);
+        let nw = tree.schedule.parallel.len();
+        let (parallel, top) = self.workers.split_at_mut(nw);
+        // The subtrees: this thread factors the first worker's while rayon's pool takes the
+        // others; then the top of the tree, which reads their complements.
+        WAKE.fetch_add(1, Ordering::Release);
+        let factor_subtrees = |id: usize, w: &mut Worker| {
+            let fronts = &tree.schedule.parallel[id];
+            w.failed = !fronts
+                .iter()
+                .all(|&s| w.factor_front(id, tree, scaled, u, &[], s));
+        };
+        if let Some((first, rest)) = parallel.split_first_mut() {
+            rayon::in_place_scope(|scope| {
+                for (i, w) in rest.iter_mut().enumerate() {
+                    scope.spawn(move |_| factor_subtrees(i + 1, w));
+                }
+                factor_subtrees(0, first);
+            });
+        }
+        let subtrees_ok = parallel.iter().all(|w| !w.failed);
+        let ok = subtrees_ok
+            && tree
+                .schedule
+                .top
+                .iter()
+                .all(|&s| top[0].factor_front(nw, tree, scaled, u, parallel, s));
+        self.delayed_pivots = self.workers.iter().map(|w| w.delayed_pivots).sum();
+        if !ok {
+            let pivots: usize = self.workers.iter().map(|w| w.d_diag.len()).sum();
+            return Inertia {
+                zero: self.tree.n - pivots,
+                ..Inertia::default()
+            };
+        }
+        for (s, f) in self.fronts.iter_mut().enumerate() {
+            *f = self.workers[self.tree.owner[s]].fronts[s];
         }
         self.max_front = self.fronts.iter().map(|f| f.m).max().unwrap_or(0);
+        if nw > 0 {
+            keep_a_pool_thread_awake();
+        }
         self.inertia()
     }
 
@@ -323,12 +428,15 @@ impl Multifrontal {
         self.row_scale.fill(1.0);
         for _ in 0..3 {
             self.row_max.fill(0.0);
-            for col in 0..self.n {
-                let range = self.a_col_ptr[col]..self.a_col_ptr[col + 1];
+            for col in 0..self.tree.n {
+                let range = self.tree.a_col_ptr[col]..self.tree.a_col_ptr[col + 1];
                 let sc = self.row_scale[col];
                 // Column `col`'s own maximum in a register: its rows are all below it.
                 let mut col_max = self.row_max[col];
-                for (&row, &a) in self.a_row[range.clone()].iter().zip(&self.scaled[range]) {
+                for (&row, &a) in self.tree.a_row[range.clone()]
+                    .iter()
+                    .zip(&self.scaled[range])
+                {
                     let v = (a * self.row_scale[row] * sc).abs();
                     self.row_max[row] = self.row_max[row].max(v);
                     col_max = col_max.max(v);
@@ -341,10 +449,10 @@ impl Multifrontal {
                 }
             }
         }
-        for col in 0..self.n {
-            let range = self.a_col_ptr[col]..self.a_col_ptr[col + 1];
+        for col in 0..self.tree.n {
+            let range = self.tree.a_col_ptr[col]..self.tree.a_col_ptr[col + 1];
             let sc = self.row_scale[col];
-            for (&row, a) in self.a_row[range.clone()]
+            for (&row, a) in self.tree.a_row[range.clone()]
                 .iter()
                 .zip(&mut self.scaled[range])
             {
@@ -352,18 +460,53 @@ impl Multifrontal {
             }
         }
     }
+}
 
-    /// Assembles and partially factors the front of supernode `s`. False on a zero pivot.
-    fn factor_front(&mut self, s: usize) -> bool {
-        let (begin, end) = (self.sn_begin[s], self.sn_begin[s + 1]);
-        let pattern = &self.sn_pattern[self.sn_pattern_ptr[s]..self.sn_pattern_ptr[s + 1]];
+impl Worker {
+    fn new(n: usize, ns: usize) -> Worker {
+        Worker {
+            fronts: vec![FrontFactor::default(); ns],
+            contributions: (0..ns).map(|_| Contribution::default()).collect(),
+            local: vec![usize::MAX; n],
+            ..Worker::default()
+        }
+    }
+
+    /// Forgets the last factorisation (keeping the allocations).
+    fn clear(&mut self) {
+        self.rows.clear();
+        self.l.clear();
+        self.d_diag.clear();
+        self.d_off.clear();
+        self.delayed_pivots = 0;
+    }
+
+    /// Assembles and partially factors the front of supernode `s`, as worker `id`, with the
+    /// equilibrated values `scaled` and threshold `u`; the complements of children factored by
+    /// other workers are read from `others`. False on a zero pivot.
+    fn factor_front(
+        &mut self,
+        id: usize,
+        t: &Tree,
+        scaled: &[f64],
+        u: f64,
+        others: &[Worker],
+        s: usize,
+    ) -> bool {
+        let own = &self.contributions;
+        let contribution_of = |c: usize| match t.owner[c] {
+            o if o == id => &own[c],
+            o => &others[o].contributions[c],
+        };
+        let (begin, end) = (t.sn_begin[s], t.sn_begin[s + 1]);
+        let pattern = &t.sn_pattern[t.sn_pattern_ptr[s]..t.sn_pattern_ptr[s + 1]];
         // Rows of the front: the children's delayed pivots, own columns, then the pattern. In
         // this order every child's rows (its delayed ones, then its pattern) and every column of
         // the matrix's own entries land at increasing positions, so all assembly writes below
         // the diagonal of the lower-triangle storage without comparing indices.
         self.front_rows.clear();
-        for &c in &self.children[self.child_ptr[s]..self.child_ptr[s + 1]] {
-            let contribution = &self.contributions[c];
+        for &c in &t.children[t.child_ptr[s]..t.child_ptr[s + 1]] {
+            let contribution = contribution_of(c);
             self.front_rows
                 .extend_from_slice(&contribution.rows[..contribution.delayed]);
         }
@@ -374,13 +517,13 @@ impl Multifrontal {
         for (i, &r) in self.front_rows.iter().enumerate() {
             self.local[r] = i;
         }
-        debug_assert!(self.children[self.child_ptr[s]..self.child_ptr[s + 1]]
+        debug_assert!(t.children[t.child_ptr[s]..t.child_ptr[s + 1]]
             .iter()
-            .all(|&c| self.contributions[c]
+            .all(|&c| contribution_of(c)
                 .rows
                 .iter()
                 .all(|&r| self.front_rows.get(self.local[r]) == Some(&r))
-                && self.contributions[c]
+                && contribution_of(c)
                     .rows
                     .windows(2)
                     .all(|w| self.local[w[0]] < self.local[w[1]])));
@@ -394,21 +537,22 @@ impl Multifrontal {
         // The matrix's own entries of the columns this supernode owns (rows at or below).
         for col in begin..end {
             let column = &mut self.front[self.local[col] * m..];
-            for k in self.a_col_ptr[col]..self.a_col_ptr[col + 1] {
-                column[self.local[self.a_row[k]]] += self.scaled[k];
+            for k in t.a_col_ptr[col]..t.a_col_ptr[col + 1] {
+                column[self.local[t.a_row[k]]] += scaled[k];
             }
         }
         // Extend-add the children's Schur complements. The previous front, when it is a
         // child, left its complement in its own front (`prev_front`, lower triangle of the
         // trailing block); the others copied theirs out, packed.
-        for ci in self.child_ptr[s]..self.child_ptr[s + 1] {
-            let c = self.children[ci];
-            let contribution = &self.contributions[c];
+        for ci in t.child_ptr[s]..t.child_ptr[s + 1] {
+            let c = t.children[ci];
+            let contribution = contribution_of(c);
             self.positions.clear();
             self.positions
                 .extend(contribution.rows.iter().map(|&r| self.local[r]));
             let len = contribution.rows.len();
-            let in_place = c + 1 == s;
+            let in_place = t.in_place[c];
+            debug_assert!(!in_place || c + 1 == s);
             let (cm, cp) = (self.fronts[c].m, self.fronts[c].npiv);
             let mut start = 0;
             for b in 0..len {
@@ -425,8 +569,8 @@ impl Multifrontal {
                 start += len - b;
             }
         }
-        let is_root = self.parent[s].is_none();
-        let Some(npiv) = self.partial_factor(m, p, is_root) else {
+        let is_root = t.parent[s].is_none();
+        let Some(npiv) = self.partial_factor(m, p, is_root, u) else {
             return false;
         };
         // Store the factor columns and pass the Schur complement up.
@@ -437,6 +581,7 @@ impl Multifrontal {
             npiv,
             l_start: self.l.len(),
             d_start,
+            worker: id,
         };
         self.rows.extend_from_slice(&self.front_rows);
         for j in 0..npiv {
@@ -453,7 +598,7 @@ impl Multifrontal {
         contribution.values.clear();
         // Postorder puts a front's last child right before it: then the complement stays in
         // this front, which becomes `prev_front`.
-        let in_place = self.parent[s] == Some(s + 1);
+        let in_place = t.in_place[s];
         if !in_place {
             for b in 0..len {
                 let col = (npiv + b) * m;
@@ -474,14 +619,13 @@ impl Multifrontal {
     /// symmetric interchanges among them; returns how many it eliminated (the rest are delayed),
     /// or None on a zero pivot. A root front must eliminate all `p`, taking the best pivot
     /// left when none passes the threshold.
-    fn partial_factor(&mut self, m: usize, p: usize, is_root: bool) -> Option<usize> {
+    fn partial_factor(&mut self, m: usize, p: usize, is_root: bool, u: f64) -> Option<usize> {
         // Pivots are sought in panels of the fully-summed columns: eliminating one updates only
         // its panel's columns (all their rows), and the columns after the panel get the
         // panel's update at once as a matrix product. Interchanges stay inside the panel; in
         // lower-triangle storage they then touch no column after it. Candidates that fail
         // stay at the front of the next panel, which takes `PANEL` more columns.
         const PANEL: usize = 32;
-        let u = self.pivot_tol;
         let (mut k, mut pe) = (0, 0);
         while k < p {
             let k0 = k;
@@ -770,11 +914,23 @@ impl Multifrontal {
         self.d_diag.push(c);
         self.d_off.push(0.0);
     }
+}
 
+impl Multifrontal {
     /// Inertia of `D`: a 1x1 block by its sign, a 2x2 block by its determinant's sign (both
     /// of the trace's sign when positive, one of each when negative).
     fn inertia(&self) -> Inertia {
         let mut inertia = Inertia::default();
+        for w in &self.workers {
+            w.count_inertia(&mut inertia);
+        }
+        inertia
+    }
+}
+
+impl Worker {
+    /// Adds the inertia of this worker's `D` blocks to `inertia`.
+    fn count_inertia(&self, inertia: &mut Inertia) {
         let mut i = 0;
         while i < self.d_diag.len() {
             if self.d_off[i] == 0.0 {
@@ -796,9 +952,10 @@ impl Multifrontal {
                 i += 2;
             }
         }
-        inertia
     }
+}
 
+impl Multifrontal {
     /// Solves `K x = b` in place with the last factorisation.
     pub(crate) fn solve(&mut self, b: &mut [f64]) {
         self.solve_columns::<1>([b]);
@@ -814,7 +971,7 @@ impl Multifrontal {
     /// `K` right-hand sides, interleaved in the scratch (`x[K i..K i + K]` holds row `i` of all
     /// of them) so that each entry of `L` is loaded once for all.
     fn solve_columns<const K: usize>(&mut self, b: [&mut [f64]; K]) {
-        let n = self.n;
+        let n = self.tree.n;
         self.x.resize(n * K, 0.0);
         let x = &mut self.x;
         for i in 0..n {
@@ -829,7 +986,8 @@ impl Multifrontal {
         // Forward, L y = b, front by front, and with each front's pivots final, D z = y on
         // them (no later front touches a pivot row).
         for f in &self.fronts {
-            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            let w = &self.workers[f.worker];
+            let rows = &w.rows[f.rows_start..f.rows_start + f.m];
             let local = &mut local[..f.m * K];
             for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
                 l.copy_from_slice(&x[K * r..K * r + K]);
@@ -841,7 +999,7 @@ impl Multifrontal {
                     continue;
                 }
                 let start = f.l_start + column_offset(f.m, j);
-                let l = &self.l[start..start + f.m - j - 1];
+                let l = &w.l[start..start + f.m - j - 1];
                 for (xi, &li) in local[K * (j + 1)..].chunks_exact_mut(K).zip(l) {
                     for (xr, &y) in xi.iter_mut().zip(&yj) {
                         *xr -= li * y;
@@ -850,15 +1008,15 @@ impl Multifrontal {
             }
             let mut j = 0;
             while j < f.npiv {
-                let off = self.d_off[f.d_start + j];
+                let off = w.d_off[f.d_start + j];
                 if off == 0.0 {
-                    let d = self.d_diag[f.d_start + j];
+                    let d = w.d_diag[f.d_start + j];
                     for y in &mut local[K * j..K * j + K] {
                         *y /= d;
                     }
                     j += 1;
                 } else {
-                    let (a, c) = (self.d_diag[f.d_start + j], self.d_diag[f.d_start + j + 1]);
+                    let (a, c) = (w.d_diag[f.d_start + j], w.d_diag[f.d_start + j + 1]);
                     let det = a * c - off * off;
                     for r in 0..K {
                         let (y1, y2) = (local[K * j + r], local[K * (j + 1) + r]);
@@ -874,14 +1032,15 @@ impl Multifrontal {
         }
         // Backward: Lᵀ x = z, fronts in reverse.
         for f in self.fronts.iter().rev() {
-            let rows = &self.rows[f.rows_start..f.rows_start + f.m];
+            let w = &self.workers[f.worker];
+            let rows = &w.rows[f.rows_start..f.rows_start + f.m];
             let local = &mut local[..f.m * K];
             for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
                 l.copy_from_slice(&x[K * r..K * r + K]);
             }
             for j in (0..f.npiv).rev() {
                 let start = f.l_start + column_offset(f.m, j);
-                let l = &self.l[start..start + f.m - j - 1];
+                let l = &w.l[start..start + f.m - j - 1];
                 let mut sum = [0.0f64; K];
                 for (&li, xi) in l.iter().zip(local[K * (j + 1)..].chunks_exact(K)) {
                     for (s, &xr) in sum.iter_mut().zip(xi) {
@@ -1143,6 +1302,156 @@ fn amalgamate(
     (new_forward, new_inverse, new_begin, new_ptr, new_pattern)
 }
 
+/// Below this many flops a factorisation stays on one thread: forking costs tens of
+/// microseconds, a factorisation of 1e6 flops about 0.3 ms.
+const MIN_PARALLEL_FLOPS: f64 = 1e6;
+
+/// How many parallel workers a factorisation of these fronts should use: rayon's threads,
+/// or none (all on one) when it is too small to gain.
+fn parallel_workers(flops: &[f64]) -> usize {
+    let threads = rayon::current_num_threads();
+    if threads < 2 || flops.iter().sum::<f64>() < MIN_PARALLEL_FLOPS {
+        0
+    } else {
+        threads
+    }
+}
+
+/// Counts factorisations that started: a change ends the waits of
+/// [`keep_a_pool_thread_awake`].
+static WAKE: AtomicU64 = AtomicU64::new(0);
+
+/// How long a pool thread stays awake after a factorisation, waiting for the next one.
+const STAY_AWAKE: Duration = Duration::from_millis(10);
+
+/// Keeps one of rayon's threads awake until the next factorisation starts (or for
+/// [`STAY_AWAKE`]). A thread that has gone to sleep takes about a millisecond to wake on a
+/// virtual machine (measured on the walking task: 0.9 ms on average, against 4 ms of work per
+/// worker), so between the interior-point iterations one waits, yielding its core to any
+/// thread that wants it, as OpenMP runtimes do (`OMP_WAIT_POLICY`). Not from inside the pool:
+/// there, the other threads have work of their own (a parallel sweep).
+fn keep_a_pool_thread_awake() {
+    if rayon::current_thread_index().is_some() {
+        return;
+    }
+    let started = WAKE.load(Ordering::Acquire);
+    rayon::spawn(move || {
+        let since = Instant::now();
+        while WAKE.load(Ordering::Acquire) == started && since.elapsed() < STAY_AWAKE {
+            std::thread::yield_now();
+        }
+    });
+}
+
+impl Schedule {
+    /// Maps subtrees to `workers` workers (Geist and Ng's layer search, "Task scheduling for
+    /// parallel sparse Cholesky factorization", 1989): starting from the roots, the heaviest
+    /// subtree of the layer is replaced by its children (its own front joins the top) until
+    /// the estimated time, the largest worker's load plus the top's, stops improving; each
+    /// layer is spread over the workers heaviest first. A chain-like tree (a trajectory's)
+    /// has a heavy path, and the search walks down it to where two large branches split.
+    /// With fewer than two workers, or no gain, everything is the top's.
+    fn new(
+        parent: &[Option<usize>],
+        child_ptr: &[usize],
+        children: &[usize],
+        flops: &[f64],
+        workers: usize,
+    ) -> Schedule {
+        let ns = flops.len();
+        let sequential = Schedule {
+            parallel: Vec::new(),
+            top: (0..ns).collect(),
+        };
+        if workers < 2 {
+            return sequential;
+        }
+        let mut subtree = flops.to_vec();
+        let mut first = (0..ns).collect::<Vec<_>>();
+        for s in 0..ns {
+            if let Some(p) = parent[s] {
+                subtree[p] += subtree[s];
+                first[p] = first[p].min(first[s]);
+            }
+        }
+        let total: f64 = flops.iter().sum();
+        // Heaviest first onto the least loaded worker.
+        let spread = |layer: &[usize]| {
+            let mut sorted = layer.to_vec();
+            sorted.sort_by(|&a, &b| subtree[b].total_cmp(&subtree[a]).then(a.cmp(&b)));
+            let mut bins: Vec<(f64, Vec<usize>)> = vec![(0.0, Vec::new()); workers];
+            for r in sorted {
+                let bin = (0..workers)
+                    .min_by(|&a, &b| bins[a].0.total_cmp(&bins[b].0))
+                    .unwrap_or(0);
+                bins[bin].0 += subtree[r];
+                bins[bin].1.push(r);
+            }
+            bins
+        };
+        let mut layer: Vec<usize> = (0..ns).filter(|&s| parent[s].is_none()).collect();
+        let mut top_flops = 0.0;
+        let (mut best_time, mut best_layer) = (total, None);
+        for _ in 0..ns {
+            let load = spread(&layer).iter().map(|b| b.0).fold(0.0, f64::max);
+            if load + top_flops < best_time {
+                (best_time, best_layer) = (load + top_flops, Some(layer.clone()));
+            }
+            let Some(i) =
+                (0..layer.len()).max_by(|&a, &b| subtree[layer[a]].total_cmp(&subtree[layer[b]]))
+            else {
+                break;
+            };
+            let heaviest = layer[i];
+            let kids = &children[child_ptr[heaviest]..child_ptr[heaviest + 1]];
+            // Splitting further cannot gain much once the heaviest is a small share.
+            if kids.is_empty() || subtree[heaviest] < total / (8 * workers) as f64 {
+                break;
+            }
+            top_flops += flops[heaviest];
+            layer.swap_remove(i);
+            layer.extend_from_slice(kids);
+        }
+        // Not worth a fork unless it saves a tenth.
+        let Some(layer) = best_layer.filter(|_| best_time < 0.9 * total) else {
+            return sequential;
+        };
+        let mut in_subtree = vec![false; ns];
+        let parallel: Vec<Vec<usize>> = spread(&layer)
+            .into_iter()
+            .map(|(_, mut roots)| {
+                roots.sort_unstable();
+                let mut fronts = Vec::new();
+                for r in roots {
+                    // A subtree is a contiguous range of the postorder.
+                    fronts.extend(first[r]..=r);
+                    in_subtree[first[r]..=r].fill(true);
+                }
+                fronts
+            })
+            .collect();
+        let top = (0..ns).filter(|&s| !in_subtree[s]).collect();
+        Schedule { parallel, top }
+    }
+}
+
+impl Tree {
+    /// Sets each supernode's worker from the schedule, and which complements stay in place.
+    fn assign_owners(&mut self) {
+        let ns = self.parent.len();
+        let top_worker = self.schedule.parallel.len();
+        self.owner = vec![top_worker; ns];
+        for (id, fronts) in self.schedule.parallel.iter().enumerate() {
+            for &s in fronts {
+                self.owner[s] = id;
+            }
+        }
+        self.in_place = (0..ns)
+            .map(|s| self.parent[s] == Some(s + 1) && self.owner[s] == self.owner[s + 1])
+            .collect();
+    }
+}
+
 /// Where column `j` of a front's `L` starts in its packed storage: columns `0..j` hold
 /// `m − 1, m − 2, ...` entries.
 fn column_offset(m: usize, j: usize) -> usize {
@@ -1207,25 +1516,87 @@ mod tests {
         (ptr, rows, given)
     }
 
+    /// The factor and the solve are the same, to the bit, whatever the number of parallel
+    /// workers: each front's arithmetic does not depend on who factors it. The values make the
+    /// primal block indefinite, so that pivots are delayed, also across workers' subtrees.
+    #[test]
+    fn parallel_subtrees_give_the_sequential_factor_bit_for_bit() {
+        let mut parallel_runs = 0;
+        for seed in 0..20u64 {
+            let (nx, nc) = (
+                300 + (seed as usize * 37) % 200,
+                80 + (seed as usize * 11) % 60,
+            );
+            let n = nx + nc;
+            let (ptr, rows, given) = random_pattern(seed, nx, nc);
+            let mut state = seed + 17;
+            let mut uniform = || {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let values: Vec<f64> = (0..n)
+                .flat_map(|c| rows[ptr[c]..ptr[c + 1]].iter().map(move |&r| (r, c)))
+                .map(|(r, c)| match (r == c, c < nx) {
+                    (true, true) => 2.5 * uniform() - 0.5,
+                    (true, false) => 0.0,
+                    _ => 2.0 * uniform() - 1.0,
+                })
+                .collect();
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut mf = Multifrontal::analyze(n, &ptr, &rows, Some(nx), &given, 0.1).unwrap();
+            let mut run = |workers: usize| {
+                mf.set_workers(workers);
+                let parallel = !mf.tree.schedule.parallel.is_empty();
+                let inertia = mf.factorize(&values);
+                let mut x = rhs.clone();
+                if inertia.zero == 0 {
+                    mf.solve(&mut x);
+                }
+                let bits: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+                (parallel, inertia, mf.delayed_pivots(), bits)
+            };
+            let (_, inertia, delayed, x) = run(0);
+            for workers in [2, 3] {
+                let (parallel, p_inertia, p_delayed, p_x) = run(workers);
+                parallel_runs += usize::from(parallel);
+                assert_eq!(p_inertia.zero == 0, inertia.zero == 0, "seed {seed}");
+                if inertia.zero == 0 {
+                    assert_eq!(p_inertia, inertia, "seed {seed}, {workers} workers");
+                    assert_eq!(p_delayed, delayed, "seed {seed}, {workers} workers");
+                    assert!(p_x == x, "seed {seed}, {workers} workers: solutions differ");
+                }
+            }
+        }
+        // The patterns have independent subtrees: most runs were parallel ones.
+        assert!(
+            parallel_runs >= 30,
+            "only {parallel_runs} of 40 runs were parallel"
+        );
+    }
+
     #[test]
     fn amalgamation_keeps_a_valid_assembly_tree() {
         for seed in 0..50 {
             let (nx, nc) = (30 + (seed as usize * 7) % 90, 10 + (seed as usize * 3) % 30);
             let (ptr, rows, given) = random_pattern(seed, nx, nc);
             let mf = Multifrontal::analyze(nx + nc, &ptr, &rows, Some(nx), &given, 1e-8).unwrap();
-            let ns = mf.sn_begin.len() - 1;
-            assert_eq!(mf.sn_begin[ns], nx + nc);
+            let ns = mf.tree.sn_begin.len() - 1;
+            assert_eq!(mf.tree.sn_begin[ns], nx + nc);
             for s in 0..ns {
-                let pattern = &mf.sn_pattern[mf.sn_pattern_ptr[s]..mf.sn_pattern_ptr[s + 1]];
+                let pattern =
+                    &mf.tree.sn_pattern[mf.tree.sn_pattern_ptr[s]..mf.tree.sn_pattern_ptr[s + 1]];
                 // Sorted, below the supernode's columns.
                 assert!(pattern.windows(2).all(|w| w[0] < w[1]), "seed {seed}");
-                assert!(pattern.iter().all(|&r| r >= mf.sn_begin[s + 1]));
+                assert!(pattern.iter().all(|&r| r >= mf.tree.sn_begin[s + 1]));
                 // A parent after its child (a postorder), and the child's rows in the
                 // parent's columns and pattern: what the extend-add relies on.
-                if let Some(p) = mf.parent[s] {
+                if let Some(p) = mf.tree.parent[s] {
                     assert!(p > s);
-                    let (pb, pe) = (mf.sn_begin[p], mf.sn_begin[p + 1]);
-                    let pp = &mf.sn_pattern[mf.sn_pattern_ptr[p]..mf.sn_pattern_ptr[p + 1]];
+                    let (pb, pe) = (mf.tree.sn_begin[p], mf.tree.sn_begin[p + 1]);
+                    let pp = &mf.tree.sn_pattern
+                        [mf.tree.sn_pattern_ptr[p]..mf.tree.sn_pattern_ptr[p + 1]];
                     assert!(
                         pattern
                             .iter()
@@ -1237,14 +1608,15 @@ mod tests {
             // Every original entry lies in some front: its column's supernode holds its row.
             let mut sn_of = vec![0; nx + nc];
             for s in 0..ns {
-                sn_of[mf.sn_begin[s]..mf.sn_begin[s + 1]].fill(s);
+                sn_of[mf.tree.sn_begin[s]..mf.tree.sn_begin[s + 1]].fill(s);
             }
             for col in 0..nx + nc {
                 let s = sn_of[col];
-                let pattern = &mf.sn_pattern[mf.sn_pattern_ptr[s]..mf.sn_pattern_ptr[s + 1]];
-                for &r in &mf.a_row[mf.a_col_ptr[col]..mf.a_col_ptr[col + 1]] {
+                let pattern =
+                    &mf.tree.sn_pattern[mf.tree.sn_pattern_ptr[s]..mf.tree.sn_pattern_ptr[s + 1]];
+                for &r in &mf.tree.a_row[mf.tree.a_col_ptr[col]..mf.tree.a_col_ptr[col + 1]] {
                     assert!(
-                        r < mf.sn_begin[s + 1] || pattern.contains(&r),
+                        r < mf.tree.sn_begin[s + 1] || pattern.contains(&r),
                         "seed {seed}"
                     );
                 }
