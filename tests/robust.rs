@@ -235,6 +235,68 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
     );
 }
 
+/// A bisection step whose feasibility re-solve, started from another push's motion, ends
+/// undecided (neither verified nor `LocallyInfeasible`: here the iteration limit, capped at
+/// 25 for every solve of the bisection) gets a second re-solve from the failed re-plan's own
+/// last iterate; and only a `LocallyInfeasible` last re-solve makes a boundary a verdict.
+#[test]
+fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
+    use sturdy_task::{largest_push, PushDuration, Strategy};
+    let task = task("stand_shift");
+    let reference = solve_task(&task).unwrap().trajectory;
+    let mut capped = task.clone();
+    capped.task.solver.max_iter = 12;
+    let found = largest_push(
+        &capped,
+        &reference,
+        25,
+        &[-0.997, 0.081],
+        PushDuration::Knot,
+        Strategy::NonRobust,
+        20.0,
+        0.1,
+        sturdy_nlp::Backend::default(),
+    )
+    .unwrap();
+    for s in &found.steps {
+        println!(
+            "{:.1} N: {} {}, re-solve {:?}, retry {:?}",
+            s.magnitude, s.status, s.iterations, s.feasibility, s.retry
+        );
+    }
+    let mut retried = 0;
+    for (i, s) in found.steps.iter().enumerate() {
+        let handled_before = found.steps[..i].iter().any(|e| e.handled);
+        match (&s.feasibility, &s.retry) {
+            (Some(first), Some(retry)) => {
+                retried += 1;
+                assert!(!first.verified && first.status != "LocallyInfeasible");
+                assert!(handled_before, "a retry needs another push's motion first");
+                assert_eq!(s.handled, retry.verified);
+            }
+            (Some(first), None) => assert!(
+                first.verified || first.status == "LocallyInfeasible" || !handled_before,
+                "an undecided re-solve at {} N was not retried",
+                s.magnitude
+            ),
+            (None, Some(_)) => panic!("a retry without a first re-solve"),
+            (None, None) => {}
+        }
+    }
+    assert!(retried > 0, "no step was retried: the test tests nothing");
+    let boundary = found
+        .steps
+        .iter()
+        .rev()
+        .find(|s| !s.handled)
+        .expect("a push that fails");
+    let last = boundary.retry.as_ref().or(boundary.feasibility.as_ref());
+    assert_eq!(
+        found.failure_is_infeasibility,
+        last.is_some_and(|f| f.status == "LocallyInfeasible")
+    );
+}
+
 /// The largest push as one NLP (its magnitude a variable, maximised; Table I's cross-check),
 /// on the walk, held from knot 16 (single stance) on: from a handled push it ends `Optimal`
 /// above its start, its re-plan passes the f64 verifier with the push included, and twice that

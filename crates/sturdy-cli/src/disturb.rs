@@ -128,19 +128,27 @@ pub fn run(args: Args) -> Result<bool, String> {
         )
         .map_err(|e| e.to_string())?;
         println!("bisection ({:?} push, {:?} re-plan):", duration, strategy);
+        let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
+            format!(
+                "; {what} {} after {} iterations, residual {:.1e}{}",
+                f.status,
+                f.iterations,
+                f.residual,
+                if f.verified {
+                    ", verified: handled"
+                } else {
+                    ""
+                }
+            )
+        };
         for s in &found.steps {
             let second = match &s.feasibility {
-                Some(f) => format!(
-                    "; feasibility re-solve {} after {} iterations, residual {:.1e}{}",
-                    f.status,
-                    f.iterations,
-                    f.residual,
-                    if f.verified {
-                        ", verified: handled"
-                    } else {
-                        ""
-                    }
-                ),
+                Some(f) => {
+                    let retry = s.retry.as_ref().map_or(String::new(), |r| {
+                        describe("from the re-plan's last iterate", r)
+                    });
+                    describe("feasibility re-solve", f) + &retry
+                }
                 None if s.handled && s.status != "Optimal" && s.status != "Acceptable" => {
                     "; its last iterate verified: handled".into()
                 }

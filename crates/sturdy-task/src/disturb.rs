@@ -255,10 +255,16 @@ pub struct BisectionStep {
     pub status: String,
     /// Its iterations.
     pub iterations: usize,
-    /// For a re-plan that did not converge: the feasibility re-solve from its last iterate
-    /// ([`feasibility_replan`]), when one was run.
+    /// For a re-plan that did not converge: the feasibility re-solve ([`feasibility_replan`])
+    /// from the motion of the largest push handled so far (before one, from the re-plan's last
+    /// iterate), when one was run.
     #[serde(default)]
     pub feasibility: Option<FeasibilityCheck>,
+    /// When that re-solve ended neither verified nor `LocallyInfeasible` (an iteration limit,
+    /// say) and started from another push's motion: a second re-solve, from the failed
+    /// re-plan's last iterate.
+    #[serde(default)]
+    pub retry: Option<FeasibilityCheck>,
     /// Whether the push was handled: the re-plan converged, or a re-plan that does not (its
     /// last iterate, or the feasibility re-solve's) passes the f64 verifier to
     /// [`VERIFIED_TOLERANCE`].
@@ -407,7 +413,7 @@ pub fn largest_push(
         // A re-plan that did not converge still handles the push if a verified motion exists:
         // its own last iterate, or that of a feasibility re-solve from the largest handled
         // push's motion (or, before one, from the failed last iterate).
-        let mut feasibility = None;
+        let (mut feasibility, mut retry) = (None, None);
         let own_verified = r.rejected()
             || crate::verify(&replanned.task, &replanned.outcome.trajectory)
                 .holds(VERIFIED_TOLERANCE, VERIFIED_TOLERANCE);
@@ -418,7 +424,21 @@ pub fn largest_push(
             let start = nearest.as_ref().unwrap_or(&replanned.outcome.trajectory);
             let (check, motion) = feasibility_replan(task, reference, &push, start, backend)?;
             handled = check.verified;
-            if handled {
+            let undecided = !check.verified && check.status != "LocallyInfeasible";
+            let mut found = check.verified.then_some(motion);
+            if undecided && nearest.is_some() {
+                let (check, motion) = feasibility_replan(
+                    task,
+                    reference,
+                    &push,
+                    &replanned.outcome.trajectory,
+                    backend,
+                )?;
+                handled = check.verified;
+                found = check.verified.then_some(motion);
+                retry = Some(check);
+            }
+            if let Some(motion) = found {
                 nearest = Some(motion);
             }
             feasibility = Some(check);
@@ -427,16 +447,19 @@ pub fn largest_push(
         if r.rejected() {
             best = Some(replanned);
         }
-        // An infeasibility verdict: the feasibility re-solve, too, found no feasible motion.
+        // An infeasibility verdict: the (last) feasibility re-solve, too, found no feasible
+        // motion.
         let verdict = !handled
-            && feasibility
+            && retry
                 .as_ref()
+                .or(feasibility.as_ref())
                 .is_some_and(|f| f.status == "LocallyInfeasible");
         steps.push(BisectionStep {
             magnitude,
             status: r.stage.status.clone(),
             iterations: r.stage.iterations,
             feasibility,
+            retry,
             handled,
         });
         Ok((handled, verdict))
