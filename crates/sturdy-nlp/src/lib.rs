@@ -1,7 +1,7 @@
 //! # sturdy-nlp
 //!
 //! The interior-point NLP solver of sturdy (IPOPT-class, after Wächter & Biegler 2006), standing
-//! alone on faer and log: implement [`Problem`] and call [`solve`] (or [`solve_with`] for warm
+//! alone on faer, log and rayon: implement [`Problem`] and call [`solve`] (or [`solve_with`] for warm
 //! starts and a callback, or [`solve_with_backend`] to pick the method). The algorithm, the
 //! options and the log are described in docs/solver.md. Underneath is [`KktSolver`], the sparse
 //! symmetric indefinite factorisation of the KKT matrix with inertia, symbolic analysis once per
