@@ -331,3 +331,37 @@ fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
     let dx = q(&task, &out.trajectory, "base_x", n) - q(&task, &out.trajectory, "base_x", 0);
     assert!((dx - 0.06).abs() < 1e-6);
 }
+
+/// The transcription's evaluations split in two halves on two threads (the middle set split
+/// between its knots) give the one-thread values, to the bit: constraints, Jacobian and
+/// Hessian, at a point off the initial guess, with multipliers, on the walk and the 3D task.
+#[test]
+fn parallel_evaluation_gives_the_sequential_values_bit_for_bit() {
+    use sturdy_nlp::Problem;
+    for name in ["walk_2m_5steps", "biped3d_weight_shift"] {
+        let (mut nlp, _, _) = sturdy_task::build(&task(name)).unwrap();
+        let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+        let mut x = vec![0.0; n];
+        nlp.initial_point(&mut x);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += 0.01 * (i as f64 * 0.37).sin();
+        }
+        let lambda: Vec<f64> = (0..m).map(|i| (i as f64 * 0.71).cos()).collect();
+        let (jac_nnz, hess_nnz) = (nlp.jacobian_pattern().len(), nlp.hessian_pattern().len());
+        let mut evaluate = |parallel: bool| {
+            nlp.set_parallel_evaluation(parallel);
+            let (mut g, mut j, mut h) = (vec![0.0; m], vec![0.0; jac_nnz], vec![0.0; hess_nnz]);
+            nlp.constraints(&x, &mut g).unwrap();
+            nlp.jacobian_values(&x, &mut j).unwrap();
+            nlp.hessian_values(&x, 0.8, &lambda, &mut h).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (nlp.parallel_evaluation(), bits(&g), bits(&j), bits(&h))
+        };
+        let (split, g, j, h) = evaluate(true);
+        let (whole, g1, j1, h1) = evaluate(false);
+        assert!(split && !whole, "{name}: the evaluations did not split");
+        assert!(g == g1, "{name}: constraint values differ");
+        assert!(j == j1, "{name}: Jacobian values differ");
+        assert!(h == h1, "{name}: Hessian values differ");
+    }
+}

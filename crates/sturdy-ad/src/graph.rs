@@ -1,6 +1,7 @@
 //! The expression graph: hash-consed nodes with constant folding and algebraic simplification.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// Index of a node in a [`Graph`].
 pub type NodeId = u32;
@@ -99,7 +100,60 @@ pub enum Node {
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
     pub(crate) nodes: Vec<Node>,
-    lookup: HashMap<Node, NodeId>,
+    lookup: HashMap<Node, NodeId, BuildHasherDefault<NodeHasher>>,
+}
+
+/// The hash of the graph's lookup (hash-consing: a lookup per traced operation, so tracing's
+/// hot path): the multiply-rotate word hash of rustc's `FxHasher`, where SipHash, the standard
+/// one, resists adversarial keys that a trace does not have. The lookup is never iterated, so
+/// the graph does not depend on the hash.
+#[derive(Default)]
+pub(crate) struct NodeHasher(u64);
+
+impl NodeHasher {
+    #[inline]
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for NodeHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+    #[inline]
+    fn write_u8(&mut self, i: u8) {
+        self.add(i.into());
+    }
+    #[inline]
+    fn write_u32(&mut self, i: u32) {
+        self.add(i.into());
+    }
+    #[inline]
+    fn write_i32(&mut self, i: i32) {
+        self.add(i as u32 as u64);
+    }
+    #[inline]
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+    #[inline]
+    fn write_isize(&mut self, i: isize) {
+        self.add(i as u64);
+    }
+    #[inline]
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 impl Graph {

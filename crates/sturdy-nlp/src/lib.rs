@@ -31,6 +31,7 @@ mod line_search;
 mod mu_oracle;
 mod multifrontal;
 mod options;
+pub mod parallel;
 mod problem;
 mod restoration;
 mod scaled;

@@ -30,10 +30,9 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
 
 use crate::kkt::{Inertia, KktError};
+use crate::parallel;
 
 /// The factor of one front: its rows (global indices in the fill-reducing order, pivots
 /// first), its `L` columns and its `D` blocks.
@@ -378,7 +377,7 @@ impl Multifrontal {
         let (parallel, top) = self.workers.split_at_mut(nw);
         // The subtrees: this thread factors the first worker's while rayon's pool takes the
         // others; then the top of the tree, which reads their complements.
-        WAKE.fetch_add(1, Ordering::Release);
+        parallel::stop_waiting();
         let factor_subtrees = |id: usize, w: &mut Worker| {
             let fronts = &tree.schedule.parallel[id];
             w.failed = !fronts
@@ -413,7 +412,7 @@ impl Multifrontal {
         }
         self.max_front = self.fronts.iter().map(|f| f.m).max().unwrap_or(0);
         if nw > 0 {
-            keep_a_pool_thread_awake();
+            parallel::keep_a_pool_thread_awake();
         }
         self.inertia()
     }
@@ -1315,32 +1314,6 @@ fn parallel_workers(flops: &[f64]) -> usize {
     } else {
         threads
     }
-}
-
-/// Counts factorisations that started: a change ends the waits of
-/// [`keep_a_pool_thread_awake`].
-static WAKE: AtomicU64 = AtomicU64::new(0);
-
-/// How long a pool thread stays awake after a factorisation, waiting for the next one.
-const STAY_AWAKE: Duration = Duration::from_millis(10);
-
-/// Keeps one of rayon's threads awake until the next factorisation starts (or for
-/// [`STAY_AWAKE`]). A thread that has gone to sleep takes about a millisecond to wake on a
-/// virtual machine (measured on the walking task: 0.9 ms on average, against 4 ms of work per
-/// worker), so between the interior-point iterations one waits, yielding its core to any
-/// thread that wants it, as OpenMP runtimes do (`OMP_WAIT_POLICY`). Not from inside the pool:
-/// there, the other threads have work of their own (a parallel sweep).
-fn keep_a_pool_thread_awake() {
-    if rayon::current_thread_index().is_some() {
-        return;
-    }
-    let started = WAKE.load(Ordering::Acquire);
-    rayon::spawn(move || {
-        let since = Instant::now();
-        while WAKE.load(Ordering::Acquire) == started && since.elapsed() < STAY_AWAKE {
-            std::thread::yield_now();
-        }
-    });
 }
 
 impl Schedule {

@@ -293,7 +293,7 @@ impl Transcription {
             })
             .max()
             .unwrap_or(0);
-        let workspaces = self
+        let workspaces: Vec<_> = self
             .terms
             .iter()
             .map(|t| {
@@ -304,6 +304,13 @@ impl Transcription {
                 )
             })
             .collect();
+        let plans = [TapeKind::Value, TapeKind::Jacobian, TapeKind::Hessian]
+            .map(|kind| Plan::new(&self, &evals, &cost_evals, kind));
+        let scratch = || Scratch {
+            workspaces: workspaces.clone(),
+            xs: vec![0.0; max_in],
+            ps: vec![0.0; max_p],
+        };
         let stats = self
             .terms
             .iter()
@@ -326,9 +333,8 @@ impl Transcription {
             grad_pattern,
             evals,
             cost_evals,
-            workspaces,
-            xs: vec![0.0; max_in],
-            ps: vec![0.0; max_p],
+            plans,
+            scratch: [scratch(), scratch()],
             out: vec![0.0; max_out],
             eval_time: 0.0,
             stats,
@@ -387,9 +393,10 @@ pub struct TrajectoryNlp {
     grad_pattern: Vec<usize>,
     pub(crate) evals: Vec<SetEval>,
     pub(crate) cost_evals: Vec<SetEval>,
-    workspaces: Vec<(Workspace, Workspace, Workspace)>,
-    xs: Vec<f64>,
-    ps: Vec<f64>,
+    /// The constraint values', the Jacobian's and the Hessian's evaluations, each split in two.
+    plans: [Plan; 3],
+    /// Scratch of the two halves (the first also the objective's and the gradient's).
+    scratch: [Scratch; 2],
     out: Vec<f64>,
     eval_time: f64,
     stats: Vec<TermStats>,
@@ -459,53 +466,288 @@ impl TrajectoryNlp {
         (layout.name(b), k, i - layout.range(k, b).start)
     }
 
-    /// Evaluates every constraint set's value tape (rows of `g`) or Jacobian tape (entries in
-    /// the order of the Jacobian pattern) into `out`.
-    fn eval_constraint_sets(&mut self, x: &[f64], jacobian: bool, out: &mut [f64]) {
+    /// Runs one of the evaluation plans into `out` (the constraint values, the Jacobian's or the
+    /// Hessian's entries, in the order of their patterns): its two halves at once when it has
+    /// two, on this thread and on rayon's pool.
+    fn run_plan(&mut self, kind: TapeKind, x: &[f64], weights: Weights, out: &mut [f64]) {
         let t0 = Instant::now();
-        for e in 0..self.evals.len() {
-            let (ni, count) = self.gather(true, e, x);
-            let ev = &self.evals[e];
-            let set = &self.tr.constraints[e];
-            let term = &self.tr.terms[ev.term];
-            let (tape, ws, start, len) = if jacobian {
-                let nnz = count * term.jacobian.pattern.len();
-                (
-                    &term.jacobian.tape,
-                    &mut self.workspaces[ev.term].1,
-                    ev.jac0,
-                    nnz,
-                )
-            } else {
-                (
-                    &term.value,
-                    &mut self.workspaces[ev.term].0,
-                    ev.row0,
-                    count * term.n_out,
-                )
-            };
-            tape.eval_many(
-                ws,
-                &self.xs[..ni],
-                &set.params,
-                &mut out[start..start + len],
+        let plan = &self.plans[kind as usize];
+        let ctx = EvalContext {
+            tr: &self.tr,
+            evals: &self.evals,
+            cost_evals: &self.cost_evals,
+            x,
+            weights,
+            kind,
+        };
+        let [s1, s2] = &mut self.scratch;
+        if plan.parallel {
+            let (first, second) = out.split_at_mut(plan.split);
+            sturdy_nlp::parallel::both(
+                true,
+                || ctx.run(&plan.halves[0], s1, first, 0),
+                || ctx.run(&plan.halves[1], s2, second, plan.split),
             );
+        } else {
+            ctx.run(&plan.whole, s1, out, 0);
         }
         self.eval_time += t0.elapsed().as_secs_f64();
     }
 
-    /// Gathers the inputs of one set into `xs`, its parameters (and `weights`, for the Hessian)
-    /// into `ps`.
-    fn gather(&mut self, constraint: bool, e: usize, x: &[f64]) -> (usize, usize) {
-        let (ev, set) = if constraint {
-            (&self.evals[e], &self.tr.constraints[e])
-        } else {
-            (&self.cost_evals[e], &self.tr.costs[e])
-        };
-        for (dst, &i) in self.xs.iter_mut().zip(&ev.idx) {
+    /// Whether the constraint, Jacobian and Hessian evaluations run in two halves on two
+    /// threads (the default where rayon has two threads and the problem is large enough), or
+    /// on this thread alone. The values are the same either way, to the bit.
+    pub fn set_parallel_evaluation(&mut self, parallel: bool) {
+        for plan in &mut self.plans {
+            // A plan without halves (outputs not contiguous) stays whole.
+            plan.parallel = parallel && !plan.halves[1].is_empty();
+        }
+    }
+
+    /// Whether any of those evaluations runs in two halves.
+    pub fn parallel_evaluation(&self) -> bool {
+        self.plans.iter().any(|p| p.parallel)
+    }
+
+    /// Gathers the inputs of one cost set into the first scratch's `xs`.
+    fn gather_cost(&mut self, e: usize, x: &[f64]) -> (usize, usize) {
+        let (ev, set) = (&self.cost_evals[e], &self.tr.costs[e]);
+        for (dst, &i) in self.scratch[0].xs.iter_mut().zip(&ev.idx) {
             *dst = x[i];
         }
         (ev.idx.len(), set.knots.len())
+    }
+}
+
+/// Which of a term's tapes an evaluation runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum TapeKind {
+    Value = 0,
+    Jacobian = 1,
+    Hessian = 2,
+}
+
+/// What weighs the Hessian's terms: the objective factor σ and the constraint multipliers.
+#[derive(Clone, Copy)]
+struct Weights<'a> {
+    sigma: f64,
+    lambda: &'a [f64],
+}
+
+impl Weights<'_> {
+    const NONE: Weights<'static> = Weights {
+        sigma: 0.0,
+        lambda: &[],
+    };
+}
+
+/// Knots `knots` of one set (a constraint set, or a cost set for the Hessian), whose outputs
+/// start at `out` in the evaluation's output.
+#[derive(Clone, Debug)]
+struct Segment {
+    constraint: bool,
+    e: usize,
+    knots: std::ops::Range<usize>,
+    out: usize,
+}
+
+/// One evaluation's sets in output order (`whole`), and the same split into two halves of
+/// about equal work (by the tapes' lengths), the set at the middle split between its knots:
+/// the first half writes the output before `split`, the second the rest. Each knot's
+/// evaluation is independent of the others, so the output does not depend on the split.
+/// Small problems, or a single core, run `whole` on one thread.
+struct Plan {
+    whole: Vec<Segment>,
+    halves: [Vec<Segment>; 2],
+    split: usize,
+    parallel: bool,
+}
+
+/// Below this many tape instructions an evaluation stays on one thread (a fork costs some
+/// microseconds; an instruction about a nanosecond).
+const MIN_PARALLEL_INSTRUCTIONS: usize = 50_000;
+
+impl Plan {
+    fn new(tr: &Transcription, evals: &[SetEval], cost_evals: &[SetEval], kind: TapeKind) -> Plan {
+        // (segment of all the set's knots, per-knot output width, per-knot instructions)
+        let mut sets: Vec<(Segment, usize, usize)> = Vec::new();
+        let constraint_sets = evals.iter().enumerate().map(|(e, ev)| (true, e, ev));
+        let cost_sets = cost_evals.iter().enumerate().map(|(e, ev)| (false, e, ev));
+        let all: Vec<_> = match kind {
+            TapeKind::Hessian => constraint_sets.chain(cost_sets).collect(),
+            _ => constraint_sets.collect(),
+        };
+        for (constraint, e, ev) in all {
+            let set = if constraint {
+                &tr.constraints[ev.set]
+            } else {
+                &tr.costs[ev.set]
+            };
+            let term = &tr.terms[ev.term];
+            let (out, width, cost) = match kind {
+                TapeKind::Value => (ev.row0, term.n_out, term.value.len()),
+                TapeKind::Jacobian => (
+                    ev.jac0,
+                    term.jacobian.pattern.len(),
+                    term.jacobian.tape.len(),
+                ),
+                TapeKind::Hessian => (
+                    ev.hess0,
+                    term.hessian.pattern.len(),
+                    term.hessian.tape.len(),
+                ),
+            };
+            let knots = 0..set.knots.len();
+            sets.push((
+                Segment {
+                    constraint,
+                    e,
+                    knots,
+                    out,
+                },
+                width,
+                cost.max(1),
+            ));
+        }
+        sets.sort_by_key(|(seg, _, _)| seg.out);
+        let total: usize = sets.iter().map(|(s, _, c)| s.knots.len() * c).sum();
+        let end = sets
+            .iter()
+            .map(|(s, w, _)| s.out + s.knots.len() * w)
+            .max()
+            .unwrap_or(0);
+        let whole: Vec<Segment> = sets.iter().map(|s| s.0.clone()).collect();
+        // The halves must write disjoint, contiguous parts of the output.
+        let contiguous = sets
+            .windows(2)
+            .all(|w| w[0].0.out + w[0].0.knots.len() * w[0].1 <= w[1].0.out);
+        if !contiguous {
+            return Plan {
+                halves: [whole.clone(), Vec::new()],
+                whole,
+                split: end,
+                parallel: false,
+            };
+        }
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        let (mut done, mut split) = (0, end);
+        for (seg, width, cost) in sets {
+            let work = seg.knots.len() * cost;
+            if !second.is_empty() || done >= total / 2 {
+                if second.is_empty() {
+                    split = seg.out;
+                }
+                second.push(seg);
+            } else if done + work <= total / 2 {
+                first.push(seg);
+            } else {
+                // The middle set: its first knots here, the rest in the second half.
+                let k = (total / 2 - done).div_ceil(cost).min(seg.knots.len());
+                let (a, b) = (seg.knots.start..k, k..seg.knots.end);
+                split = seg.out + k * width;
+                if !a.is_empty() {
+                    first.push(Segment {
+                        knots: a,
+                        ..seg.clone()
+                    });
+                }
+                second.push(Segment {
+                    knots: b,
+                    out: split,
+                    ..seg
+                });
+            }
+            done += work;
+        }
+        Plan {
+            whole,
+            halves: [first, second],
+            split,
+            parallel: sturdy_nlp::parallel::available() && total >= MIN_PARALLEL_INSTRUCTIONS,
+        }
+    }
+}
+
+/// One half's scratch: tape workspaces per term, gathered inputs and parameters.
+struct Scratch {
+    workspaces: Vec<(Workspace, Workspace, Workspace)>,
+    xs: Vec<f64>,
+    ps: Vec<f64>,
+}
+
+/// What the halves of a plan share (read only).
+struct EvalContext<'a> {
+    tr: &'a Transcription,
+    evals: &'a [SetEval],
+    cost_evals: &'a [SetEval],
+    x: &'a [f64],
+    weights: Weights<'a>,
+    kind: TapeKind,
+}
+
+impl EvalContext<'_> {
+    /// Evaluates `segments` into `out`, which starts at `offset` of the evaluation's output.
+    fn run(&self, segments: &[Segment], scratch: &mut Scratch, out: &mut [f64], offset: usize) {
+        for seg in segments {
+            self.segment(seg, scratch, out, offset);
+        }
+    }
+
+    fn segment(&self, seg: &Segment, scratch: &mut Scratch, out: &mut [f64], offset: usize) {
+        let ev = if seg.constraint {
+            &self.evals[seg.e]
+        } else {
+            &self.cost_evals[seg.e]
+        };
+        let set = if seg.constraint {
+            &self.tr.constraints[ev.set]
+        } else {
+            &self.tr.costs[ev.set]
+        };
+        let term = &self.tr.terms[ev.term];
+        let (k0, k1) = (seg.knots.start, seg.knots.end);
+        let (ni, np, no) = (term.n_in, term.n_params, term.n_out);
+        let idx = &ev.idx[k0 * ni..k1 * ni];
+        for (dst, &i) in scratch.xs.iter_mut().zip(idx) {
+            *dst = self.x[i];
+        }
+        let xs = &scratch.xs[..idx.len()];
+        let params = &set.params[k0 * np..k1 * np];
+        let ws = &mut scratch.workspaces[ev.term];
+        let start = seg.out - offset;
+        let count = k1 - k0;
+        match self.kind {
+            TapeKind::Value => {
+                term.value
+                    .eval_many(&mut ws.0, xs, params, &mut out[start..start + count * no]);
+            }
+            TapeKind::Jacobian => {
+                let nnz = count * term.jacobian.pattern.len();
+                term.jacobian
+                    .tape
+                    .eval_many(&mut ws.1, xs, params, &mut out[start..start + nnz]);
+            }
+            TapeKind::Hessian => {
+                let stride = np + no;
+                for (i, k) in (k0..k1).enumerate() {
+                    let p = &mut scratch.ps[i * stride..(i + 1) * stride];
+                    p[..np].copy_from_slice(&set.params[k * np..(k + 1) * np]);
+                    if seg.constraint {
+                        let r = ev.row0 + k * no;
+                        p[np..].copy_from_slice(&self.weights.lambda[r..r + no]);
+                    } else {
+                        p[np] = self.weights.sigma * set.scale[k];
+                    }
+                }
+                let nnz = count * term.hessian.pattern.len();
+                term.hessian.tape.eval_many(
+                    &mut ws.2,
+                    xs,
+                    &scratch.ps[..count * stride],
+                    &mut out[start..start + nnz],
+                );
+            }
+        }
     }
 }
 
@@ -529,13 +771,14 @@ impl Problem for TrajectoryNlp {
         let t0 = Instant::now();
         let mut f = 0.0;
         for e in 0..self.cost_evals.len() {
-            let (ni, count) = self.gather(false, e, x);
+            let (ni, count) = self.gather_cost(e, x);
             let ev = &self.cost_evals[e];
             let set = &self.tr.costs[e];
             let term = &self.tr.terms[ev.term];
-            let ws = &mut self.workspaces[ev.term].0;
+            let scratch = &mut self.scratch[0];
+            let ws = &mut scratch.workspaces[ev.term].0;
             term.value
-                .eval_many(ws, &self.xs[..ni], &set.params, &mut self.out[..count]);
+                .eval_many(ws, &scratch.xs[..ni], &set.params, &mut self.out[..count]);
             f += self.out[..count]
                 .iter()
                 .zip(&set.scale)
@@ -553,15 +796,16 @@ impl Problem for TrajectoryNlp {
         let t0 = Instant::now();
         grad.iter_mut().for_each(|g| *g = 0.0);
         for e in 0..self.cost_evals.len() {
-            let (ni, count) = self.gather(false, e, x);
+            let (ni, count) = self.gather_cost(e, x);
             let ev = &self.cost_evals[e];
             let set = &self.tr.costs[e];
             let term = &self.tr.terms[ev.term];
             let nnz = term.jacobian.pattern.len();
-            let ws = &mut self.workspaces[ev.term].1;
+            let scratch = &mut self.scratch[0];
+            let ws = &mut scratch.workspaces[ev.term].1;
             term.jacobian.tape.eval_many(
                 ws,
-                &self.xs[..ni],
+                &scratch.xs[..ni],
                 &set.params,
                 &mut self.out[..count * nnz],
             );
@@ -576,14 +820,14 @@ impl Problem for TrajectoryNlp {
         finite(grad, "objective gradient")
     }
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        self.eval_constraint_sets(x, false, g);
+        self.run_plan(TapeKind::Value, x, Weights::NONE, g);
         finite(g, "constraints")
     }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         self.jac_pattern.clone()
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
-        self.eval_constraint_sets(x, true, values);
+        self.run_plan(TapeKind::Jacobian, x, Weights::NONE, values);
         finite(values, "constraint Jacobian")
     }
     fn hessian_pattern(&self) -> Vec<(usize, usize)> {
@@ -596,44 +840,7 @@ impl Problem for TrajectoryNlp {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalError> {
-        let t0 = Instant::now();
-        for constraint in [true, false] {
-            let sets = if constraint {
-                self.evals.len()
-            } else {
-                self.cost_evals.len()
-            };
-            for e in 0..sets {
-                let (ni, count) = self.gather(constraint, e, x);
-                let (ev, set) = if constraint {
-                    (&self.evals[e], &self.tr.constraints[e])
-                } else {
-                    (&self.cost_evals[e], &self.tr.costs[e])
-                };
-                let term = &self.tr.terms[ev.term];
-                let (np, no) = (term.n_params, term.n_out);
-                let stride = np + no;
-                for i in 0..count {
-                    let p = &mut self.ps[i * stride..(i + 1) * stride];
-                    p[..np].copy_from_slice(&set.params[i * np..(i + 1) * np]);
-                    if constraint {
-                        let r = ev.row0 + i * no;
-                        p[np..].copy_from_slice(&lambda[r..r + no]);
-                    } else {
-                        p[np] = sigma * set.scale[i];
-                    }
-                }
-                let nnz = count * term.hessian.pattern.len();
-                let ws = &mut self.workspaces[ev.term].2;
-                term.hessian.tape.eval_many(
-                    ws,
-                    &self.xs[..ni],
-                    &self.ps[..count * stride],
-                    &mut values[ev.hess0..ev.hess0 + nnz],
-                );
-            }
-        }
-        self.eval_time += t0.elapsed().as_secs_f64();
+        self.run_plan(TapeKind::Hessian, x, Weights { sigma, lambda }, values);
         finite(values, "Lagrangian Hessian")
     }
 }

@@ -1,0 +1,61 @@
+//! Fork-join on rayon's pool for the solver's short parallel sections (a factorisation's
+//! subtrees, and the evaluations of a problem that splits them, such as sturdy's
+//! transcription): the calling thread takes a share itself, and a pool thread is kept awake
+//! between sections, because these sections come every millisecond or so and a sleeping
+//! thread is slow to start.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// Counts parallel sections that started: a change ends the waits of
+/// [`keep_a_pool_thread_awake`].
+static WAKE: AtomicU64 = AtomicU64::new(0);
+
+/// How long a pool thread stays awake after a parallel section, waiting for the next one.
+const STAY_AWAKE: Duration = Duration::from_millis(10);
+
+/// Whether parallel sections can gain: rayon has at least two threads.
+pub fn available() -> bool {
+    rayon::current_num_threads() >= 2
+}
+
+/// Runs `a` on this thread and `b` on rayon's pool at the same time, and returns when both
+/// are done; with `parallel` false, runs them one after the other here. Either way each
+/// closure does the same work, so the results do not depend on it.
+pub fn both(parallel: bool, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
+    if !parallel {
+        a();
+        b();
+        return;
+    }
+    stop_waiting();
+    rayon::in_place_scope(|scope| {
+        scope.spawn(|_| b());
+        a();
+    });
+    keep_a_pool_thread_awake();
+}
+
+/// Ends the wait of the pool thread kept awake (call right before handing the pool work).
+pub(crate) fn stop_waiting() {
+    WAKE.fetch_add(1, Ordering::Release);
+}
+
+/// Keeps one of rayon's threads awake until the next parallel section starts (or for
+/// [`STAY_AWAKE`]). A thread that has gone to sleep takes about a millisecond to wake on a
+/// virtual machine (measured on the walking task's factorisations: 0.9 ms on average, against
+/// 4 ms of work per worker), so between sections one waits, yielding its core to any thread
+/// that wants it, as OpenMP runtimes do (`OMP_WAIT_POLICY`). Not from inside the pool: there,
+/// the other threads have work of their own (a parallel sweep).
+pub(crate) fn keep_a_pool_thread_awake() {
+    if rayon::current_thread_index().is_some() {
+        return;
+    }
+    let started = WAKE.load(Ordering::Acquire);
+    rayon::spawn(move || {
+        let since = Instant::now();
+        while WAKE.load(Ordering::Acquire) == started && since.elapsed() < STAY_AWAKE {
+            std::thread::yield_now();
+        }
+    });
+}
