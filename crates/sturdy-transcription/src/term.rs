@@ -45,15 +45,23 @@ impl Term {
             }
             f(&blocks, p)
         });
+        // The Hessian's tape (second derivatives) costs most: it is built beside the others.
+        let (mut value_and_jacobian, mut hessian) = (None, None);
+        sturdy_nlp::parallel::both(
+            sturdy_nlp::parallel::available(),
+            || hessian = Some(fun.lagrangian_hessian()),
+            || value_and_jacobian = Some((fun.tape(), fun.jacobian())),
+        );
+        let (value, jacobian) = value_and_jacobian.expect("both closures ran");
         Term {
             name: name.to_string(),
             inputs: inputs.to_vec(),
             n_in,
             n_params,
             n_out: fun.n_outputs(),
-            value: fun.tape(),
-            jacobian: fun.jacobian(),
-            hessian: fun.lagrangian_hessian(),
+            value,
+            jacobian,
+            hessian: hessian.expect("both closures ran"),
             function: fun,
         }
     }
