@@ -217,8 +217,12 @@ pub fn robustness_metric(
     task: &ResolvedTask,
     trajectory: &Trajectory,
 ) -> Result<Vec<KnotRobustness>, TaskError> {
+    use rayon::prelude::*;
     let problem = suf_problem(task);
-    (0..task.times.len())
+    // One conic problem per knot, independent of the others: in parallel, then the first
+    // error by knot, as one after the other.
+    let per_knot: Vec<Result<KnotRobustness, TaskError>> = (0..task.times.len())
+        .into_par_iter()
         .map(|k| {
             let stance: Vec<bool> = (0..task.contacts.len())
                 .map(|c| task.schedule.in_stance(c, k))
@@ -231,7 +235,8 @@ pub fn robustness_metric(
             };
             suf_radius(&problem, &knot).map_err(|source| TaskError::Metric { knot: k, source })
         })
-        .collect()
+        .collect();
+    per_knot.into_iter().collect()
 }
 
 /// The robot, contacts and limits of the task, as the robustness code needs them.
