@@ -377,21 +377,12 @@ impl Multifrontal {
         let (parallel, top) = self.workers.split_at_mut(nw);
         // The subtrees: this thread factors the first worker's while rayon's pool takes the
         // others; then the top of the tree, which reads their complements.
-        parallel::stop_waiting();
-        let factor_subtrees = |id: usize, w: &mut Worker| {
+        parallel::for_each(parallel, |id, w| {
             let fronts = &tree.schedule.parallel[id];
             w.failed = !fronts
                 .iter()
                 .all(|&s| w.factor_front(id, tree, scaled, u, &[], s));
-        };
-        if let Some((first, rest)) = parallel.split_first_mut() {
-            rayon::in_place_scope(|scope| {
-                for (i, w) in rest.iter_mut().enumerate() {
-                    scope.spawn(move |_| factor_subtrees(i + 1, w));
-                }
-                factor_subtrees(0, first);
-            });
-        }
+        });
         let subtrees_ok = parallel.iter().all(|w| !w.failed);
         let ok = subtrees_ok
             && tree
@@ -411,9 +402,6 @@ impl Multifrontal {
             *f = self.workers[self.tree.owner[s]].fronts[s];
         }
         self.max_front = self.fronts.iter().map(|f| f.m).max().unwrap_or(0);
-        if nw > 0 {
-            parallel::keep_a_pool_thread_awake();
-        }
         self.inertia()
     }
 

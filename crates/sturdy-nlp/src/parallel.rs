@@ -36,8 +36,25 @@ pub fn both(parallel: bool, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
     keep_a_pool_thread_awake();
 }
 
+/// Runs `task(i, &mut items[i])` for every item at the same time: this thread takes the
+/// first, rayon's pool the others. Returns when all are done.
+pub(crate) fn for_each<T: Send>(items: &mut [T], task: impl Fn(usize, &mut T) + Sync) {
+    let Some((first, rest)) = items.split_first_mut() else {
+        return;
+    };
+    stop_waiting();
+    let task = &task;
+    rayon::in_place_scope(|scope| {
+        for (i, item) in rest.iter_mut().enumerate() {
+            scope.spawn(move |_| task(i + 1, item));
+        }
+        task(0, first);
+    });
+    keep_a_pool_thread_awake();
+}
+
 /// Ends the wait of the pool thread kept awake (call right before handing the pool work).
-pub(crate) fn stop_waiting() {
+fn stop_waiting() {
     WAKE.fetch_add(1, Ordering::Release);
 }
 
@@ -47,7 +64,7 @@ pub(crate) fn stop_waiting() {
 /// 4 ms of work per worker), so between sections one waits, yielding its core to any thread
 /// that wants it, as OpenMP runtimes do (`OMP_WAIT_POLICY`). Not from inside the pool: there,
 /// the other threads have work of their own (a parallel sweep).
-pub(crate) fn keep_a_pool_thread_awake() {
+fn keep_a_pool_thread_awake() {
     if rayon::current_thread_index().is_some() {
         return;
     }
