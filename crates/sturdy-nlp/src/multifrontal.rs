@@ -299,8 +299,7 @@ impl Multifrontal {
             row_max: vec![0.0; n],
             scaled: Vec::new(),
         };
-        let flops = mf.front_flops();
-        mf.set_workers(parallel_workers(&flops));
+        mf.set_workers(rayon::current_num_threads(), MIN_PARALLEL_FLOPS);
         Ok(mf)
     }
 
@@ -317,10 +316,16 @@ impl Multifrontal {
             .collect()
     }
 
-    /// Plans the factorisation for `workers` parallel workers (none: sequential). The factor
-    /// does not depend on it.
-    fn set_workers(&mut self, workers: usize) {
+    /// Plans the factorisation for `workers` parallel workers, or for one thread when there
+    /// are fewer than two or the factorisation has fewer than `min_flops`. The factor does not
+    /// depend on it.
+    fn set_workers(&mut self, workers: usize, min_flops: f64) {
         let flops = self.front_flops();
+        let workers = if flops.iter().sum::<f64>() < min_flops {
+            0
+        } else {
+            workers
+        };
         let t = &mut self.tree;
         t.schedule = Schedule::new(&t.parent, &t.child_ptr, &t.children, &flops, workers);
         t.assign_owners();
@@ -1293,17 +1298,6 @@ fn amalgamate(
 /// microseconds, a factorisation of 1e6 flops about 0.3 ms.
 const MIN_PARALLEL_FLOPS: f64 = 1e6;
 
-/// How many parallel workers a factorisation of these fronts should use: rayon's threads,
-/// or none (all on one) when it is too small to gain.
-fn parallel_workers(flops: &[f64]) -> usize {
-    let threads = rayon::current_num_threads();
-    if threads < 2 || flops.iter().sum::<f64>() < MIN_PARALLEL_FLOPS {
-        0
-    } else {
-        threads
-    }
-}
-
 impl Schedule {
     /// Maps subtrees to `workers` workers (Geist and Ng's layer search, "Task scheduling for
     /// parallel sparse Cholesky factorization", 1989): starting from the roots, the heaviest
@@ -1508,7 +1502,7 @@ mod tests {
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut mf = Multifrontal::analyze(n, &ptr, &rows, Some(nx), &given, 0.1).unwrap();
             let mut run = |workers: usize| {
-                mf.set_workers(workers);
+                mf.set_workers(workers, 0.0);
                 let parallel = !mf.tree.schedule.parallel.is_empty();
                 let inertia = mf.factorize(&values);
                 let mut x = rhs.clone();

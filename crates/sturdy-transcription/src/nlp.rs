@@ -481,15 +481,16 @@ impl TrajectoryNlp {
             kind,
         };
         let [s1, s2] = &mut self.scratch;
-        if plan.parallel {
-            let (first, second) = out.split_at_mut(plan.split);
-            sturdy_nlp::parallel::both(
-                true,
-                || ctx.run(&plan.halves[0], s1, first, 0),
-                || ctx.run(&plan.halves[1], s2, second, plan.split),
-            );
-        } else {
-            ctx.run(&plan.whole, s1, out, 0);
+        match &plan.halves {
+            Some(h) if plan.parallel => {
+                let (first, second) = out.split_at_mut(h.split);
+                sturdy_nlp::parallel::both(
+                    true,
+                    || ctx.run(&h.first, s1, first, 0),
+                    || ctx.run(&h.second, s2, second, h.split),
+                );
+            }
+            _ => ctx.run(&plan.whole, s1, out, 0),
         }
         self.eval_time += t0.elapsed().as_secs_f64();
     }
@@ -500,7 +501,7 @@ impl TrajectoryNlp {
     pub fn set_parallel_evaluation(&mut self, parallel: bool) {
         for plan in &mut self.plans {
             // A plan without halves (outputs not contiguous) stays whole.
-            plan.parallel = parallel && !plan.halves[1].is_empty();
+            plan.parallel = parallel && plan.halves.is_some();
         }
     }
 
@@ -552,15 +553,22 @@ struct Segment {
 }
 
 /// One evaluation's sets in output order (`whole`), and the same split into two halves of
-/// about equal work (by the tapes' lengths), the set at the middle split between its knots:
-/// the first half writes the output before `split`, the second the rest. Each knot's
-/// evaluation is independent of the others, so the output does not depend on the split.
-/// Small problems, or a single core, run `whole` on one thread.
+/// about equal work (none when the sets' outputs are not contiguous). Each knot's evaluation
+/// is independent of the others, so the output does not depend on the split. Small problems,
+/// or a single core, run `whole` on one thread.
 struct Plan {
     whole: Vec<Segment>,
-    halves: [Vec<Segment>; 2],
-    split: usize,
+    halves: Option<Halves>,
+    /// Whether the halves run, on two threads.
     parallel: bool,
+}
+
+/// Two halves of about equal work (by the tapes' lengths), the set at the middle split
+/// between its knots: `first` writes the output before `split`, `second` the rest.
+struct Halves {
+    first: Vec<Segment>,
+    second: Vec<Segment>,
+    split: usize,
 }
 
 /// Below this many tape instructions an evaluation stays on one thread (a fork costs some
@@ -611,11 +619,6 @@ impl Plan {
         }
         sets.sort_by_key(|(seg, _, _)| seg.out);
         let total: usize = sets.iter().map(|(s, _, c)| s.knots.len() * c).sum();
-        let end = sets
-            .iter()
-            .map(|(s, w, _)| s.out + s.knots.len() * w)
-            .max()
-            .unwrap_or(0);
         let whole: Vec<Segment> = sets.iter().map(|s| s.0.clone()).collect();
         // The halves must write disjoint, contiguous parts of the output.
         let contiguous = sets
@@ -623,14 +626,16 @@ impl Plan {
             .all(|w| w[0].0.out + w[0].0.knots.len() * w[0].1 <= w[1].0.out);
         if !contiguous {
             return Plan {
-                halves: [whole.clone(), Vec::new()],
                 whole,
-                split: end,
+                halves: None,
                 parallel: false,
             };
         }
         let (mut first, mut second) = (Vec::new(), Vec::new());
-        let (mut done, mut split) = (0, end);
+        let (mut done, mut split) = (
+            0,
+            sets.last().map_or(0, |(s, w, _)| s.out + s.knots.len() * w),
+        );
         for (seg, width, cost) in sets {
             let work = seg.knots.len() * cost;
             if !second.is_empty() || done >= total / 2 {
@@ -661,8 +666,11 @@ impl Plan {
         }
         Plan {
             whole,
-            halves: [first, second],
-            split,
+            halves: Some(Halves {
+                first,
+                second,
+                split,
+            }),
             parallel: sturdy_nlp::parallel::available() && total >= MIN_PARALLEL_INSTRUCTIONS,
         }
     }
