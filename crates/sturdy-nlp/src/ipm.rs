@@ -930,71 +930,43 @@ pub(crate) fn solve_inner(
         };
         // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
         // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
-        let delta_c_bar = 1e-8 * mu.powf(0.25);
-        let mut delta_w = 0.0f64;
-        let mut delta_c = if jac_degenerate { delta_c_bar } else { 0.0 };
-        let mut factored = false;
-        for attempt in 0..60 {
-            for i in 0..nw {
-                kkt_shift[i] = if fixed[i] {
-                    1.0
-                } else {
-                    sigma_diag[i] + delta_w
-                };
-            }
-            for i in 0..m {
-                kkt_shift[nw + i] = if row_free[i] { -delta_c } else { -1.0 };
-            }
-            factorizations += 1;
-            let inertia = match kkt.factorize(&kkt_values, &kkt_shift) {
-                Ok(i) => i,
-                Err(_) => break,
-            };
-            if let Some((path, k)) = &kkt_dump {
-                if *k == factorizations && depth == 0 {
-                    match kkt.write_matrix_market(path) {
-                        Ok(()) => log::info!(
-                            "KKT matrix of factorisation {k} (order {}, primal part {nw}) written to {}",
-                            kkt.dim(),
-                            path.display()
-                        ),
-                        Err(e) => log::warn!("could not write {}: {e}", path.display()),
+        let mut correction = InertiaCorrection {
+            wanted,
+            delta_w: 0.0,
+            delta_c: if jac_degenerate {
+                1e-8 * mu.powf(0.25)
+            } else {
+                0.0
+            },
+            delta_c_bar: 1e-8 * mu.powf(0.25),
+            delta_w_last,
+            factorizations: 0,
+            wrong_inertia_taken: false,
+        };
+        let accept_wrong = options.neg_curv_test_tol > 0.0;
+        let factored = correction.run(
+            &mut kkt,
+            (&kkt_values, &mut kkt_shift),
+            (&sigma_diag, &fixed, &row_free),
+            accept_wrong,
+            |kkt, k| {
+                if let Some((path, dump_k)) = &kkt_dump {
+                    if *dump_k == factorizations + k && depth == 0 {
+                        match kkt.write_matrix_market(path) {
+                            Ok(()) => log::info!(
+                                "KKT matrix of factorisation {dump_k} (order {}, primal part {nw}) written to {}",
+                                kkt.dim(),
+                                path.display()
+                            ),
+                            Err(e) => log::warn!("could not write {}: {e}", path.display()),
+                        }
                     }
                 }
-            }
-            log::trace!(
-                "inertia correction {attempt}: {inertia:?}, δ_w {delta_w:e}, δ_c {delta_c:e}, {} delayed pivots",
-                kkt.delayed_pivots()
-            );
-            if inertia == wanted {
-                factored = true;
-                break;
-            }
-            // A singular matrix first gets δ_c alone (IPOPT's PerturbForSingularity). So does
-            // one with too few negative eigenvalues: δ_w cannot add any (eigenvalues only grow
-            // with it), and the missing ones are rows of a rank-deficient Jacobian whose zero
-            // pivot came out as rounding noise of the wrong sign. Too many negative ones, or a
-            // singularity that δ_c did not cure, raise δ_w.
-            let too_few_negative = inertia.zero == 0 && inertia.negative < m;
-            if (inertia.zero > 0 || too_few_negative) && delta_c == 0.0 {
-                delta_c = delta_c_bar;
-                continue;
-            }
-            delta_w = if delta_w == 0.0 {
-                if delta_w_last == 0.0 {
-                    1e-4
-                } else {
-                    (delta_w_last / 3.0).max(1e-20)
-                }
-            } else if delta_w_last == 0.0 {
-                100.0 * delta_w
-            } else {
-                8.0 * delta_w
-            };
-            if delta_w > 1e40 {
-                break;
-            }
-        }
+            },
+        );
+        factorizations += correction.factorizations;
+        let delta_w = correction.delta_w;
+        let delta_c = correction.delta_c;
         // In the tail (μ at its final value, and the last step taken in full at its first
         // trial: the local regime, where the Newton step is to be trusted) the step is solved
         // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
@@ -1108,6 +1080,35 @@ pub(crate) fn solve_inner(
             rhs.copy_from_slice(&rhs_saved);
             residual = solve_direction(&mut kkt, &mut rhs, options, tail);
             log::trace!("KKT solve again: residual {residual:.2e}");
+        }
+        // The inertia-free test (`neg_curv_test_tol`): a factorisation with too many negative
+        // pivots was taken as it is; its step stands if its curvature `dᵀ(W + Σ + δ_w I)d` is
+        // at least `neg_curv_test_tol · dᵀd`, else δ_w is raised as for a wrong inertia (and
+        // then until the inertia is right) and the step solved again.
+        if correction.wrong_inertia_taken {
+            let (curvature, length) = kkt.primal_curvature(&rhs[..nw]);
+            log::trace!("curvature test: {curvature:.3e} against {length:.3e}");
+            if curvature < options.neg_curv_test_tol * length {
+                correction.factorizations = 0;
+                correction.raise_delta_w();
+                let refactored = correction.run(
+                    &mut kkt,
+                    (&kkt_values, &mut kkt_shift),
+                    (&sigma_diag, &fixed, &row_free),
+                    false,
+                    |_, _| {},
+                );
+                factorizations += correction.factorizations;
+                if !refactored {
+                    status = Status::LinearAlgebraError;
+                    break;
+                }
+                delta_w_last = correction.delta_w;
+                delta_w_shown = correction.delta_w;
+                rhs.copy_from_slice(&rhs_saved);
+                residual = solve_direction(&mut kkt, &mut rhs, options, tail);
+                log::trace!("KKT solve after the curvature test: residual {residual:.2e}");
+            }
         }
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
@@ -1537,6 +1538,102 @@ pub(crate) fn solve_inner(
             second_order_corrections,
         },
         x,
+    }
+}
+
+/// Algorithm IC (Sec 3.1): factorisations with growing δ_w (and δ_c where the matrix is
+/// singular) until the inertia is right.
+struct InertiaCorrection {
+    wanted: Inertia,
+    delta_w: f64,
+    delta_c: f64,
+    delta_c_bar: f64,
+    /// δ_w of the last iteration that needed one (0: none yet).
+    delta_w_last: f64,
+    /// Factorisations done by the last [`InertiaCorrection::run`].
+    factorizations: usize,
+    /// The last run stopped at a non-singular matrix with too many negative pivots, as the
+    /// inertia-free test allows: its step's curvature is to be tested.
+    wrong_inertia_taken: bool,
+}
+
+impl InertiaCorrection {
+    /// Factors `values + diag(shift)` from the current δ_w and δ_c, raising them until the
+    /// inertia is `wanted` (or, with `accept_wrong`, until the matrix is non-singular with no
+    /// fewer negative pivots than constraints). `after(kkt, k)` follows the k-th
+    /// factorisation (1-based). False if no correction worked.
+    fn run(
+        &mut self,
+        kkt: &mut KktSolver,
+        (values, shift): (&[f64], &mut [f64]),
+        (sigma_diag, fixed, row_free): (&[f64], &[bool], &[bool]),
+        accept_wrong: bool,
+        mut after: impl FnMut(&KktSolver, usize),
+    ) -> bool {
+        let (nw, m) = (sigma_diag.len(), row_free.len());
+        self.wrong_inertia_taken = false;
+        for attempt in 0..60 {
+            for i in 0..nw {
+                shift[i] = if fixed[i] {
+                    1.0
+                } else {
+                    sigma_diag[i] + self.delta_w
+                };
+            }
+            for i in 0..m {
+                shift[nw + i] = if row_free[i] { -self.delta_c } else { -1.0 };
+            }
+            self.factorizations += 1;
+            let inertia = match kkt.factorize(values, shift) {
+                Ok(i) => i,
+                Err(_) => return false,
+            };
+            after(kkt, self.factorizations);
+            log::trace!(
+                "inertia correction {attempt}: {inertia:?}, δ_w {:e}, δ_c {:e}, {} delayed pivots",
+                self.delta_w,
+                self.delta_c,
+                kkt.delayed_pivots()
+            );
+            if inertia == self.wanted {
+                return true;
+            }
+            // A singular matrix first gets δ_c alone (IPOPT's PerturbForSingularity). So does
+            // one with too few negative eigenvalues: δ_w cannot add any (eigenvalues only grow
+            // with it), and the missing ones are rows of a rank-deficient Jacobian whose zero
+            // pivot came out as rounding noise of the wrong sign. Too many negative ones, or a
+            // singularity that δ_c did not cure, raise δ_w.
+            let too_few_negative = inertia.zero == 0 && inertia.negative < m;
+            if (inertia.zero > 0 || too_few_negative) && self.delta_c == 0.0 {
+                self.delta_c = self.delta_c_bar;
+                continue;
+            }
+            if accept_wrong && inertia.zero == 0 && inertia.negative > m {
+                self.wrong_inertia_taken = true;
+                return true;
+            }
+            if !self.raise_delta_w() {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// The next δ_w of Algorithm IC: 1e-4 or a third of the last iteration's at first, then
+    /// ×100 (no earlier δ_w) or ×8. False past 1e40.
+    fn raise_delta_w(&mut self) -> bool {
+        self.delta_w = if self.delta_w == 0.0 {
+            if self.delta_w_last == 0.0 {
+                1e-4
+            } else {
+                (self.delta_w_last / 3.0).max(1e-20)
+            }
+        } else if self.delta_w_last == 0.0 {
+            100.0 * self.delta_w
+        } else {
+            8.0 * self.delta_w
+        };
+        self.delta_w <= 1e40
     }
 }
 

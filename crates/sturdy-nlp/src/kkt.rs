@@ -565,6 +565,23 @@ impl KktSolver {
         }
     }
 
+    /// `(dᵀ K₁₁ d, dᵀd)` for `d` over the first `d.len()` indices (the primal block `W + Σ +
+    /// δ_w I` of a KKT matrix), with the values of the last factorisation.
+    pub fn primal_curvature(&self, d: &[f64]) -> (f64, f64) {
+        let n = d.len();
+        let mut curvature = 0.0;
+        for j in 0..n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[p];
+                if i < n {
+                    let v = self.values[p] * d[i] * d[j];
+                    curvature += if i == j { v } else { 2.0 * v };
+                }
+            }
+        }
+        (curvature, d.iter().map(|x| x * x).sum())
+    }
+
     /// Triangular solves done since the analysis (refinement and GMRES steps included).
     pub fn solve_count(&self) -> usize {
         self.solves

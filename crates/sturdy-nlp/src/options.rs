@@ -42,6 +42,13 @@ pub struct Options {
     /// full at its first trial); 0 turns them off. Not an IPOPT option: see docs/solver.md,
     /// "Regularisation in the tail".
     pub tail_gmres_steps: usize,
+    /// The inertia-free curvature test (Chiang and Zavala, "An inertia-free filter line-search
+    /// algorithm for large-scale nonlinear programming", Comput. Optim. Appl. 64, 2016):
+    /// when positive, a non-singular KKT matrix with too many negative pivots is not
+    /// corrected at once; its step `d` stands if `dᵀ(W + Σ + δ_w I)d >= neg_curv_test_tol ·
+    /// dᵀd`, and δ_w is raised only if it fails. 0: IPOPT's default (every wrong inertia is
+    /// corrected).
+    pub neg_curv_test_tol: f64,
     /// The KKT factorisation: `Pivoting` (multifrontal with 1x1/2x2 threshold pivoting, as
     /// IPOPT's MA27/MA57; the default), or faer's `Simplicial` or `Supernodal` `LDLᵀ` without
     /// pivoting.
@@ -134,6 +141,7 @@ impl Default for Options {
             nlp_scaling_max_gradient: 100.0,
             max_refinement_steps: 3,
             tail_gmres_steps: 10,
+            neg_curv_test_tol: 0.0,
             linear_solver: crate::Factorization::Pivoting,
             pivtol: 1e-8,
             pivtolmax: 1e-4,

@@ -947,6 +947,7 @@ struct SuiteRun {
     second_order_corrections: usize,
     restorations: usize,
     iterations: usize,
+    factorizations: usize,
 }
 
 fn run_suite(options: &Options) -> SuiteRun {
@@ -955,6 +956,7 @@ fn run_suite(options: &Options) -> SuiteRun {
         second_order_corrections: 0,
         restorations: 0,
         iterations: 0,
+        factorizations: 0,
     };
     for hs in problems() {
         let name = hs.name;
@@ -979,6 +981,7 @@ fn run_suite(options: &Options) -> SuiteRun {
         run.second_order_corrections += sol.stats.second_order_corrections;
         run.restorations += sol.restorations;
         run.iterations += sol.iterations;
+        run.factorizations += sol.stats.factorizations;
         if KNOWN_DEVIATIONS.contains(&name) {
             if sol.status != Status::Optimal {
                 run.failures
@@ -993,7 +996,10 @@ fn run_suite(options: &Options) -> SuiteRun {
             ));
         }
     }
-    println!("{} iterations over the suite", run.iterations);
+    println!(
+        "{} iterations, {} factorisations over the suite",
+        run.iterations, run.factorizations
+    );
     run
 }
 
@@ -1040,6 +1046,33 @@ fn hock_schittkowski_problems_with_the_adaptive_barrier_update() {
         "{} failed:\n{}",
         run.failures.len(),
         run.failures.join("\n")
+    );
+}
+
+/// The inertia-free test keeps the optima, and takes some wrong-inertia factorisations as
+/// they are (fewer factorisations than correcting every one).
+#[test]
+fn hock_schittkowski_problems_with_the_inertia_free_curvature_test() {
+    let options = Options {
+        print_level: 0,
+        ..Options::default()
+    };
+    let corrected = run_suite(&options);
+    let run = run_suite(&Options {
+        neg_curv_test_tol: 1e-11,
+        ..options
+    });
+    assert!(
+        run.failures.is_empty(),
+        "{} failed:\n{}",
+        run.failures.len(),
+        run.failures.join("\n")
+    );
+    assert!(
+        run.factorizations < corrected.factorizations,
+        "{} factorisations against {} with every inertia corrected",
+        run.factorizations,
+        corrected.factorizations
     );
 }
 

@@ -537,3 +537,26 @@ fn a_pair_of_right_hand_sides_gives_each_its_own_solution() {
         assert_eq!(p2, x2, "trial {trial}");
     }
 }
+
+/// The curvature of the inertia-free test, `dᵀ(H + shift)d` over the primal block, against
+/// the dense matrix.
+#[test]
+fn the_primal_curvature_is_that_of_the_dense_primal_block() {
+    let mut rng = Rng(11);
+    let (nx, nc, dw) = (30, 12, 0.25);
+    let (pattern, values, dense) = random_kkt(&mut rng, nx, nc, 0.0, 0.0);
+    let mut kkt = KktSolver::analyze_kkt(nx + nc, nx, &pattern, Factorization::Pivoting).unwrap();
+    let mut shift = vec![dw; nx];
+    shift.extend(std::iter::repeat_n(-1e-8, nc));
+    kkt.factorize(&values, &shift).unwrap();
+    let d: Vec<f64> = (0..nx).map(|_| rng.f()).collect();
+    let (curvature, length) = kkt.primal_curvature(&d);
+    let dv = nalgebra::DVector::from_column_slice(&d);
+    let block = dense.view((0, 0), (nx, nx)).into_owned() + DMatrix::identity(nx, nx) * dw;
+    let expected = dv.dot(&(&block * &dv));
+    assert!(
+        (curvature - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+        "{curvature} against {expected}"
+    );
+    assert!((length - dv.dot(&dv)).abs() <= 1e-12 * length);
+}
