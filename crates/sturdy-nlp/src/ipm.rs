@@ -1090,18 +1090,22 @@ pub(crate) fn solve_inner(
             log::trace!("curvature test: {curvature:.3e} against {length:.3e}");
             if curvature < options.neg_curv_test_tol * length {
                 correction.factorizations = 0;
-                correction.raise_delta_w();
-                let refactored = correction.run(
-                    &mut kkt,
-                    (&kkt_values, &mut kkt_shift),
-                    (&sigma_diag, &fixed, &row_free),
-                    false,
-                    |_, _| {},
-                );
+                let refactored = correction.raise_delta_w()
+                    && correction.run(
+                        &mut kkt,
+                        (&kkt_values, &mut kkt_shift),
+                        (&sigma_diag, &fixed, &row_free),
+                        false,
+                        |_, _| {},
+                    );
                 factorizations += correction.factorizations;
                 if !refactored {
                     status = Status::LinearAlgebraError;
                     break;
+                }
+                if correction.delta_c > 0.0 && !jac_degenerate {
+                    jac_degenerate = true;
+                    log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
                 }
                 delta_w_last = correction.delta_w;
                 delta_w_shown = correction.delta_w;
