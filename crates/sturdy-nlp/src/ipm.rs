@@ -930,15 +930,12 @@ pub(crate) fn solve_inner(
         };
         // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
         // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
+        let delta_c_bar = 1e-8 * mu.powf(0.25);
         let mut correction = InertiaCorrection {
             wanted,
             delta_w: 0.0,
-            delta_c: if jac_degenerate {
-                1e-8 * mu.powf(0.25)
-            } else {
-                0.0
-            },
-            delta_c_bar: 1e-8 * mu.powf(0.25),
+            delta_c: if jac_degenerate { delta_c_bar } else { 0.0 },
+            delta_c_bar,
             delta_w_last,
             factorizations: 0,
             wrong_inertia_taken: false,
@@ -1563,8 +1560,8 @@ struct InertiaCorrection {
 
 impl InertiaCorrection {
     /// Factors `values + diag(shift)` from the current δ_w and δ_c, raising them until the
-    /// inertia is `wanted` (or, with `accept_wrong`, until the matrix is non-singular with no
-    /// fewer negative pivots than constraints). `after(kkt, k)` follows the k-th
+    /// inertia is `wanted` (or, with `accept_wrong`, until the matrix is non-singular with at
+    /// least as many negative pivots as constraints). `after(kkt, k)` follows the k-th
     /// factorisation (1-based). False if no correction worked.
     fn run(
         &mut self,
