@@ -962,7 +962,6 @@ pub(crate) fn solve_inner(
             },
         );
         factorizations += correction.factorizations;
-        let delta_w = correction.delta_w;
         let delta_c = correction.delta_c;
         // In the tail (μ at its final value, and the last step taken in full at its first
         // trial: the local regime, where the Newton step is to be trusted) the step is solved
@@ -977,18 +976,10 @@ pub(crate) fn solve_inner(
             }
         }
         let tail = unregularise.then_some(&tail_regularisation[..]);
-        if factored && delta_c > 0.0 && !jac_degenerate {
-            jac_degenerate = true;
-            log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
-        }
         if !factored {
             status = Status::LinearAlgebraError;
             break;
         }
-        if delta_w > 0.0 {
-            delta_w_last = delta_w;
-        }
-        delta_w_shown = delta_w;
         // With the quality function, the two residuals of the solves whose combination is the
         // step (see below), and the average complementarity.
         let mut combination = None;
@@ -1100,17 +1091,21 @@ pub(crate) fn solve_inner(
                     status = Status::LinearAlgebraError;
                     break;
                 }
-                if correction.delta_c > 0.0 && !jac_degenerate {
-                    jac_degenerate = true;
-                    log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
-                }
-                delta_w_last = correction.delta_w;
-                delta_w_shown = correction.delta_w;
                 rhs.copy_from_slice(&rhs_saved);
                 residual = solve_direction(&mut kkt, &mut rhs, options, tail);
                 log::trace!("KKT solve after the curvature test: residual {residual:.2e}");
             }
         }
+        // The correction's outcome: δ_c once needed stays on, δ_w is remembered for the next
+        // iteration's first trial and shown in the log.
+        if correction.delta_c > 0.0 && !jac_degenerate {
+            jac_degenerate = true;
+            log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
+        }
+        if correction.delta_w > 0.0 {
+            delta_w_last = correction.delta_w;
+        }
+        delta_w_shown = correction.delta_w;
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
         dy.copy_from_slice(&rhs[nw..]);
