@@ -43,7 +43,12 @@ fn edited_task(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
     let tasks = dir.join("tasks");
     std::fs::create_dir_all(&tasks).unwrap();
     let path = tasks.join("task.ron");
-    std::fs::write(&path, edit(text)).unwrap();
+    let edited = edit(text.clone());
+    assert_ne!(
+        edited, text,
+        "the edit found nothing to change in stand_shift.ron"
+    );
+    std::fs::write(&path, edited).unwrap();
     path
 }
 
@@ -122,8 +127,8 @@ fn a_failed_solve_writes_its_last_iterate_and_exits_non_zero() {
     let dir = scratch("failed");
     let path = edited_task(&dir, |t| {
         t.replace(
-            "solver: (mu_strategy: Adaptive)",
-            "solver: (mu_strategy: Adaptive, max_iter: 3)",
+            "solver: (mu_strategy: Adaptive",
+            "solver: (max_iter: 3, mu_strategy: Adaptive",
         )
     });
     let out = dir.join("out");
@@ -257,8 +262,8 @@ fn robustness_error(name: &str, options: &str) -> String {
     let dir = scratch(name);
     let path = edited_task(&dir, |t| {
         t.replace(
-            "    solver: (mu_strategy: Adaptive),",
-            &format!("    solver: (mu_strategy: Adaptive),\n    robustness: {options},"),
+            "    solver: (",
+            &format!("    robustness: {options},\n    solver: ("),
         )
     });
     let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);

@@ -61,6 +61,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         guess: Guess::Poses(vec![pose(0.0), pose(0.06)]),
         solver: sturdy_nlp::Options {
             mu_strategy: sturdy_nlp::MuStrategy::Adaptive,
+            mu_oracle: sturdy_nlp::MuOracle::Probing,
+            mu_init: 1.0,
             print_level: 0,
             ..Default::default()
         },
