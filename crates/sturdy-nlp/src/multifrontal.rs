@@ -1471,13 +1471,15 @@ mod tests {
         (ptr, rows, given)
     }
 
-    /// The factor and the solve are the same, to the bit, whatever the number of parallel
-    /// workers: each front's arithmetic does not depend on who factors it. The values make the
+    /// The factor and the solves are the same, to the bit, whatever the number of parallel
+    /// workers: each front's arithmetic does not depend on who factors it. (200 patterns and
+    /// up to 6 workers: with 20 and up to 3, a parallel solve that replayed the subtrees'
+    /// updates of the top's rows in the wrong order went unnoticed in session 14.) The values make the
     /// primal block indefinite, so that pivots are delayed, also across workers' subtrees.
     #[test]
-    fn parallel_subtrees_give_the_sequential_factor_bit_for_bit() {
+    fn parallel_subtrees_give_the_sequential_factor_and_solves_bit_for_bit() {
         let mut parallel_runs = 0;
-        for seed in 0..20u64 {
+        for seed in 0..200u64 {
             let (nx, nc) = (
                 300 + (seed as usize * 37) % 200,
                 80 + (seed as usize * 11) % 60,
@@ -1506,14 +1508,17 @@ mod tests {
                 let parallel = !mf.tree.schedule.parallel.is_empty();
                 let inertia = mf.factorize(&values);
                 let mut x = rhs.clone();
+                // And two right-hand sides in one pass, the second the first's reverse.
+                let (mut x1, mut x2) = (rhs.clone(), rhs.iter().rev().copied().collect::<Vec<_>>());
                 if inertia.zero == 0 {
                     mf.solve(&mut x);
+                    mf.solve_two(&mut x1, &mut x2);
                 }
-                let bits: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+                let bits: Vec<u64> = [x, x1, x2].concat().iter().map(|v| v.to_bits()).collect();
                 (parallel, inertia, mf.delayed_pivots(), bits)
             };
             let (_, inertia, delayed, x) = run(0);
-            for workers in [2, 3] {
+            for workers in [2, 3, 4, 6] {
                 let (parallel, p_inertia, p_delayed, p_x) = run(workers);
                 parallel_runs += usize::from(parallel);
                 assert_eq!(p_inertia.zero == 0, inertia.zero == 0, "seed {seed}");
@@ -1526,8 +1531,8 @@ mod tests {
         }
         // The patterns have independent subtrees: most runs were parallel ones.
         assert!(
-            parallel_runs >= 30,
-            "only {parallel_runs} of 40 runs were parallel"
+            parallel_runs >= 600,
+            "only {parallel_runs} of 800 runs were parallel"
         );
     }
 
