@@ -1591,7 +1591,14 @@ impl InertiaCorrection {
                 self.delta_c,
                 kkt.delayed_pivots()
             );
-            if inertia == self.wanted {
+            // Pivots that are rounding noise (a matrix singular to working precision) make
+            // the inertia a matter of chance: without δ_c, they get δ_c as a singular matrix
+            // does, even where their signs came out as wanted. Taken as they were, on
+            // stand_shift with 41 knots the first step was 2.8e5 long, δ_w then climbed to
+            // 1e11, and each factorisation delayed more pivots than the matrix has rows (26
+            // ms instead of 2).
+            let noise = kkt.tiny_pivots() > 0 && self.delta_c == 0.0;
+            if inertia == self.wanted && !noise {
                 return true;
             }
             // A singular matrix first gets δ_c alone (IPOPT's PerturbForSingularity). So does
@@ -1600,7 +1607,7 @@ impl InertiaCorrection {
             // pivot came out as rounding noise of the wrong sign. Too many negative ones, or a
             // singularity that δ_c did not cure, raise δ_w.
             let too_few_negative = inertia.zero == 0 && inertia.negative < m;
-            if (inertia.zero > 0 || too_few_negative) && self.delta_c == 0.0 {
+            if (inertia.zero > 0 || too_few_negative || noise) && self.delta_c == 0.0 {
                 self.delta_c = self.delta_c_bar;
                 continue;
             }

@@ -465,6 +465,16 @@ impl KktSolver {
         }
     }
 
+    /// Pivots of the last factorisation below 1e-15 of its equilibrated rows (0 without
+    /// pivoting): rounding noise around zero where the matrix is singular to working precision,
+    /// whose signs, and so the inertia, are then a matter of chance.
+    pub fn tiny_pivots(&self) -> usize {
+        match &self.engine {
+            Engine::Faer { .. } => 0,
+            Engine::Multifrontal(mf) => mf.tiny_pivots(),
+        }
+    }
+
     /// Factors the matrix with `values` at the analysed pattern (in the caller's order) plus
     /// `diagonal_shift[i]` on each diagonal entry (IPOPT's δ_w and −δ_c regularisation, and the
     /// barrier terms Σ), and returns its inertia. A zero pivot makes the factorisation stop:

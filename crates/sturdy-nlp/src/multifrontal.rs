@@ -152,6 +152,8 @@ pub(crate) struct Multifrontal {
     max_front: usize,
     /// Pivots delayed in the last factorisation (a measure of the pivoting it needed).
     delayed_pivots: usize,
+    /// Its pivots below [`TINY_PIVOT`].
+    tiny_pivots: usize,
     /// Symmetric equilibration `S` (per permuted index): the factor is of `S K S`, whose rows
     /// have largest entries near 1, so that the pivot tests compare like with like.
     row_scale: Vec<f64>,
@@ -295,6 +297,7 @@ impl Multifrontal {
             local_rhs: Vec::new(),
             max_front: 0,
             delayed_pivots: 0,
+            tiny_pivots: 0,
             row_scale: vec![1.0; n],
             row_max: vec![0.0; n],
             scaled: Vec::new(),
@@ -908,29 +911,46 @@ impl Worker {
     }
 }
 
+/// A pivot of the equilibrated matrix (whose rows have largest entries near 1) smaller than
+/// this is counted by [`Multifrontal::tiny_pivots`]: rounding noise around zero, if the matrix
+/// is singular to working precision, or a genuinely tiny diagonal (a barrier term of a variable
+/// running off to infinity).
+const TINY_PIVOT: f64 = 1e-15;
+
 impl Multifrontal {
     /// Inertia of `D`: a 1x1 block by its sign, a 2x2 block by its determinant's sign (both
-    /// of the trace's sign when positive, one of each when negative).
-    fn inertia(&self) -> Inertia {
+    /// of the trace's sign when positive, one of each when negative); and the tiny pivots.
+    fn inertia(&mut self) -> Inertia {
         let mut inertia = Inertia::default();
+        self.tiny_pivots = 0;
         for w in &self.workers {
-            w.count_inertia(&mut inertia);
+            w.count_inertia(&mut inertia, &mut self.tiny_pivots);
         }
         inertia
+    }
+
+    /// Pivots of the last factorisation below [`TINY_PIVOT`] (for a 2x2 block: its
+    /// determinant over its largest entry, about its smaller eigenvalue).
+    pub(crate) fn tiny_pivots(&self) -> usize {
+        self.tiny_pivots
     }
 }
 
 impl Worker {
-    /// Adds the inertia of this worker's `D` blocks to `inertia`.
-    fn count_inertia(&self, inertia: &mut Inertia) {
+    /// Adds the inertia of this worker's `D` blocks to `inertia`, and its tiny pivots to
+    /// `tiny`.
+    fn count_inertia(&self, inertia: &mut Inertia, tiny: &mut usize) {
         let mut i = 0;
         while i < self.d_diag.len() {
             if self.d_off[i] == 0.0 {
                 inertia.count_pivot(self.d_diag[i]);
+                *tiny += usize::from(self.d_diag[i].abs() < TINY_PIVOT);
                 i += 1;
             } else {
                 let (a, b, c) = (self.d_diag[i], self.d_off[i], self.d_diag[i + 1]);
                 let det = a * c - b * b;
+                let big = a.abs().max(b.abs()).max(c.abs());
+                *tiny += usize::from(det.abs() < TINY_PIVOT * big);
                 if !det.is_finite() || det == 0.0 {
                     inertia.zero += 2;
                 } else if det < 0.0 {

@@ -338,6 +338,41 @@ fn a_rank_deficient_jacobian_never_passes_for_a_kkt_inertia() {
 }
 
 #[test]
+fn a_jacobian_dependent_up_to_rounding_shows_as_tiny_pivots() {
+    // The third constraint row is a combination of the first two, computed in floating point:
+    // its pivot is rounding noise, of either sign. Where the sign comes out negative, the
+    // inertia reads (nx, nc, 0), the one the interior-point method accepts; the tiny pivot
+    // must tell it that the matrix is singular to working precision.
+    let mut rng = Rng(23);
+    let mut lucky = 0;
+    for trial in 0..60 {
+        let (nx, nc) = (6 + trial % 3, 3);
+        let h = DMatrix::from_fn(
+            nx,
+            nx,
+            |r, c| if r == c { 0.5 + rng.f().abs() } else { 0.0 },
+        );
+        let mut j = DMatrix::from_fn(nc, nx, |_, _| rng.f());
+        let (a, b) = (rng.f(), rng.f());
+        for c in 0..nx {
+            j[(2, c)] = a * j[(0, c)] + b * j[(1, c)];
+        }
+        let (pattern, values, _) = saddle(&h, &j);
+        let n = nx + nc;
+        let mut kkt = KktSolver::analyze_kkt(n, nx, &pattern, Factorization::Pivoting).unwrap();
+        let inertia = kkt.factorize(&values, &vec![0.0; n]).unwrap();
+        let wanted = (inertia.positive, inertia.negative, inertia.zero) == (nx, nc, 0);
+        lucky += usize::from(wanted);
+        assert!(
+            inertia.zero > 0 || kkt.tiny_pivots() > 0,
+            "trial {trial}: {inertia:?} and no tiny pivot"
+        );
+    }
+    // Some trials have the wanted inertia by chance: the test exercises that case.
+    assert!(lucky >= 10, "{lucky} of 60");
+}
+
+#[test]
 fn the_pivoting_factorisation_on_random_indefinite_matrices_with_zero_diagonals() {
     // Half the variables without a diagonal entry, constraint rows of mixed scale: the
     // factorisation must pivot and delay, and still be backward stable without refinement.
