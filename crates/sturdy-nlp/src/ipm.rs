@@ -1586,17 +1586,16 @@ impl InertiaCorrection {
             };
             after(kkt, self.factorizations);
             log::trace!(
-                "inertia correction {attempt}: {inertia:?}, δ_w {:e}, δ_c {:e}, {} delayed pivots",
+                "inertia correction {attempt}: {inertia:?}, δ_w {:e}, δ_c {:e}, {} delayed pivots, {} tiny",
                 self.delta_w,
                 self.delta_c,
-                kkt.delayed_pivots()
+                kkt.delayed_pivots(),
+                kkt.tiny_pivots()
             );
             // Pivots that are rounding noise (a matrix singular to working precision) make
-            // the inertia a matter of chance: without δ_c, they get δ_c as a singular matrix
-            // does, even where their signs came out as wanted. Taken as they were, on
-            // stand_shift with 41 knots the first step was 2.8e5 long, δ_w then climbed to
-            // 1e11, and each factorisation delayed more pivots than the matrix has rows (26
-            // ms instead of 2).
+            // the inertia a matter of chance, so without δ_c they get it as a singular matrix
+            // does, even where their signs came out as wanted (docs/solver.md: stand_shift at
+            // 41 knots went astray from such a factor).
             let noise = kkt.tiny_pivots() > 0 && self.delta_c == 0.0;
             if inertia == self.wanted && !noise {
                 return true;
