@@ -158,8 +158,19 @@ pub(crate) struct Multifrontal {
     /// have largest entries near 1, so that the pivot tests compare like with like.
     row_scale: Vec<f64>,
     row_max: Vec<f64>,
-    /// The matrix's values scaled, in the permuted CSC order.
-    scaled: Vec<f64>,
+    row_max2: Vec<f64>,
+    /// The sweeps' columns `..split` and `split..` go to two threads (0: one thread).
+    equilibrate_split: usize,
+    /// The matrix's values in the permuted CSC order (unscaled: see
+    /// [`Multifrontal::equilibrate`]).
+    permuted: Vec<f64>,
+}
+
+/// The equilibrated matrix `S K S`: `K`'s values in the factor's order and `S`.
+#[derive(Clone, Copy)]
+struct Scaled<'a> {
+    values: &'a [f64],
+    scale: &'a [f64],
 }
 
 /// Outcome of the pivot search in a front.
@@ -300,7 +311,9 @@ impl Multifrontal {
             tiny_pivots: 0,
             row_scale: vec![1.0; n],
             row_max: vec![0.0; n],
-            scaled: Vec::new(),
+            row_max2: vec![0.0; n],
+            equilibrate_split: 0,
+            permuted: Vec::new(),
         };
         mf.set_workers(rayon::current_num_threads(), MIN_PARALLEL_FLOPS);
         Ok(mf)
@@ -330,6 +343,12 @@ impl Multifrontal {
             workers
         };
         let t = &mut self.tree;
+        let entries = t.a_row.len();
+        self.equilibrate_split = if workers >= 2 && entries >= MIN_PARALLEL_ENTRIES {
+            t.a_col_ptr.partition_point(|&e| e < entries / 2)
+        } else {
+            0
+        };
         t.schedule = Schedule::new(&t.parent, &t.child_ptr, &t.children, &flops, workers);
         t.assign_owners();
         let (n, ns) = (t.n, t.parent.len());
@@ -380,7 +399,11 @@ impl Multifrontal {
         for w in &mut self.workers {
             w.clear();
         }
-        let (tree, scaled, u) = (&self.tree, &self.scaled[..], self.pivot_tol);
+        let (tree, u) = (&self.tree, self.pivot_tol);
+        let matrix = Scaled {
+            values: &self.permuted,
+            scale: &self.row_scale,
+        };
         let nw = tree.schedule.parallel.len();
         let (parallel, top) = self.workers.split_at_mut(nw);
         // The subtrees: this thread factors the first worker's while rayon's pool takes the
@@ -389,7 +412,7 @@ impl Multifrontal {
             let fronts = &tree.schedule.parallel[id];
             w.failed = !fronts
                 .iter()
-                .all(|&s| w.factor_front(id, tree, scaled, u, &[], s));
+                .all(|&s| w.factor_front(id, tree, matrix, u, &[], s));
         });
         let subtrees_ok = parallel.iter().all(|w| !w.failed);
         let ok = subtrees_ok
@@ -397,7 +420,7 @@ impl Multifrontal {
                 .schedule
                 .top
                 .iter()
-                .all(|&s| top[0].factor_front(nw, tree, scaled, u, parallel, s));
+                .all(|&s| top[0].factor_front(nw, tree, matrix, u, parallel, s));
         self.delayed_pivots = self.workers.iter().map(|w| w.delayed_pivots).sum();
         if !ok {
             let pivots: usize = self.workers.iter().map(|w| w.d_diag.len()).sum();
@@ -415,45 +438,76 @@ impl Multifrontal {
 
     /// Ruiz's symmetric equilibration, three sweeps: `S ← S / sqrt(max |row of S K S|)`.
     /// Inertia is unchanged (a congruence), and the threshold and null-pivot tests become
-    /// independent of how the rows happen to be scaled (MUMPS and MA57 scale too).
+    /// independent of how the rows happen to be scaled (MUMPS and MA57 scale too). Leaves the
+    /// values in the factor's order in `scaled`, not yet scaled: the fronts scale their own
+    /// entries as they assemble them (in parallel).
     fn equilibrate(&mut self, values: &[f64]) {
         // The values in the permuted order once, then sweeps over contiguous arrays.
-        self.scaled.clear();
-        self.scaled.extend(self.a_src.iter().map(|&k| values[k]));
+        self.permuted.clear();
+        self.permuted.extend(self.a_src.iter().map(|&k| values[k]));
         self.row_scale.fill(1.0);
-        for _ in 0..3 {
-            self.row_max.fill(0.0);
-            for col in 0..self.tree.n {
-                let range = self.tree.a_col_ptr[col]..self.tree.a_col_ptr[col + 1];
-                let sc = self.row_scale[col];
-                // Column `col`'s own maximum in a register: its rows are all below it.
-                let mut col_max = self.row_max[col];
-                for (&row, &a) in self.tree.a_row[range.clone()]
-                    .iter()
-                    .zip(&self.scaled[range])
-                {
-                    let v = (a * self.row_scale[row] * sc).abs();
-                    self.row_max[row] = self.row_max[row].max(v);
-                    col_max = col_max.max(v);
-                }
-                self.row_max[col] = self.row_max[col].max(col_max);
+        let (t, scaled, split) = (&self.tree, &self.permuted[..], self.equilibrate_split);
+        let parallel = split > 0;
+        for sweep in 0..3 {
+            // Each half of the columns takes the row maxima of its entries; the maximum of
+            // the two is the whole's, whatever the order (NaN is skipped either way).
+            let (scale, first, second) =
+                (&self.row_scale[..], &mut self.row_max, &mut self.row_max2);
+            let (lo, hi) = (0..split, split..t.n);
+            if sweep == 0 {
+                // S = I: the products with 1 are exact, so skip them.
+                parallel::both(
+                    parallel,
+                    || row_maxima::<true>(t, scaled, scale, lo, first),
+                    || row_maxima::<true>(t, scaled, scale, hi, second),
+                );
+            } else {
+                parallel::both(
+                    parallel,
+                    || row_maxima::<false>(t, scaled, scale, lo, first),
+                    || row_maxima::<false>(t, scaled, scale, hi, second),
+                );
             }
-            for (s, &r) in self.row_scale.iter_mut().zip(&self.row_max) {
+            for ((s, &r1), &r2) in self
+                .row_scale
+                .iter_mut()
+                .zip(&self.row_max)
+                .zip(&self.row_max2)
+            {
+                let r = r1.max(r2);
                 if r > 0.0 && r.is_finite() {
                     *s /= r.sqrt();
                 }
             }
         }
-        for col in 0..self.tree.n {
-            let range = self.tree.a_col_ptr[col]..self.tree.a_col_ptr[col + 1];
-            let sc = self.row_scale[col];
-            for (&row, a) in self.tree.a_row[range.clone()]
-                .iter()
-                .zip(&mut self.scaled[range])
-            {
-                *a *= self.row_scale[row] * sc;
-            }
+    }
+}
+
+/// The largest `|s_i a_ij s_j|` of each row `i` over the entries of columns `cols` of the
+/// permuted lower triangle (with `UNIT`, `s = 1`), into `out` (all rows; zero where none).
+fn row_maxima<const UNIT: bool>(
+    t: &Tree,
+    values: &[f64],
+    scale: &[f64],
+    cols: std::ops::Range<usize>,
+    out: &mut [f64],
+) {
+    out.fill(0.0);
+    for col in cols {
+        let range = t.a_col_ptr[col]..t.a_col_ptr[col + 1];
+        let sc = scale[col];
+        // Column `col`'s own maximum in a register: its rows are all at or below it.
+        let mut col_max = out[col];
+        for (&row, &a) in t.a_row[range.clone()].iter().zip(&values[range]) {
+            let v = if UNIT {
+                a.abs()
+            } else {
+                (a * scale[row] * sc).abs()
+            };
+            out[row] = out[row].max(v);
+            col_max = col_max.max(v);
         }
+        out[col] = out[col].max(col_max);
     }
 }
 
@@ -477,13 +531,13 @@ impl Worker {
     }
 
     /// Assembles and partially factors the front of supernode `s`, as worker `id`, with the
-    /// equilibrated values `scaled` and threshold `u`; the complements of children factored by
-    /// other workers are read from `others`. False on a zero pivot.
+    /// equilibrated matrix and threshold `u`; the complements of children factored by other
+    /// workers are read from `others`. False on a zero pivot.
     fn factor_front(
         &mut self,
         id: usize,
         t: &Tree,
-        scaled: &[f64],
+        Scaled { values, scale }: Scaled,
         u: f64,
         others: &[Worker],
         s: usize,
@@ -532,8 +586,10 @@ impl Worker {
         // The matrix's own entries of the columns this supernode owns (rows at or below).
         for col in begin..end {
             let column = &mut self.front[self.local[col] * m..];
+            let sc = scale[col];
             for k in t.a_col_ptr[col]..t.a_col_ptr[col + 1] {
-                column[self.local[t.a_row[k]]] += scaled[k];
+                let row = t.a_row[k];
+                column[self.local[row]] += values[k] * (scale[row] * sc);
             }
         }
         // Extend-add the children's Schur complements. The previous front, when it is a
@@ -1317,6 +1373,10 @@ fn amalgamate(
 /// Below this many flops a factorisation stays on one thread: forking costs tens of
 /// microseconds, a factorisation of 1e6 flops about 0.3 ms.
 const MIN_PARALLEL_FLOPS: f64 = 1e6;
+
+/// Below this many entries the equilibration's sweeps stay on one thread (a sweep takes about
+/// 3 ns an entry).
+const MIN_PARALLEL_ENTRIES: usize = 20_000;
 
 impl Schedule {
     /// Maps subtrees to `workers` workers (Geist and Ng's layer search, "Task scheduling for
