@@ -983,7 +983,12 @@ pub(crate) fn solve_inner(
         // With the quality function, the two residuals of the solves whose combination is the
         // step (see below), and the average complementarity.
         let mut combination = None;
-        if probe {
+        // Mehrotra's probe only sets σ; in the tail, at μ's floor, μ stays there and the probe
+        // (an affine solve, with its GMRES steps) is skipped (docs/solver.md, "Regularisation
+        // in the tail").
+        let keep_floor =
+            options.mu_oracle == MuOracle::Probing && unregularise && mu <= options.mu_min;
+        if probe && !keep_floor {
             // Free mode: μ = σ · (average complementarity), σ from the oracle. Both oracles look
             // along the affine-scaling step (μ = 0); the quality function also along the
             // centring step (the step's part that is linear in μ).
