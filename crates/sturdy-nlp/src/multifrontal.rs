@@ -158,6 +158,7 @@ pub(crate) struct Multifrontal {
     /// have largest entries near 1, so that the pivot tests compare like with like.
     row_scale: Vec<f64>,
     row_max: Vec<f64>,
+    /// The row maxima of the second half of the columns (see [`Multifrontal::equilibrate`]).
     row_max2: Vec<f64>,
     /// The sweeps' columns `..split` and `split..` go to two threads (0: one thread).
     equilibrate_split: usize,
@@ -315,7 +316,11 @@ impl Multifrontal {
             equilibrate_split: 0,
             permuted: Vec::new(),
         };
-        mf.set_workers(rayon::current_num_threads(), MIN_PARALLEL_FLOPS);
+        mf.set_workers(
+            rayon::current_num_threads(),
+            MIN_PARALLEL_FLOPS,
+            MIN_PARALLEL_ENTRIES,
+        );
         Ok(mf)
     }
 
@@ -333,9 +338,9 @@ impl Multifrontal {
     }
 
     /// Plans the factorisation for `workers` parallel workers, or for one thread when there
-    /// are fewer than two or the factorisation has fewer than `min_flops`. The factor does not
-    /// depend on it.
-    fn set_workers(&mut self, workers: usize, min_flops: f64) {
+    /// are fewer than two or the factorisation has fewer than `min_flops` (the equilibration:
+    /// fewer than `min_entries`). The factor does not depend on it.
+    fn set_workers(&mut self, workers: usize, min_flops: f64, min_entries: usize) {
         let flops = self.front_flops();
         let workers = if flops.iter().sum::<f64>() < min_flops {
             0
@@ -344,7 +349,7 @@ impl Multifrontal {
         };
         let t = &mut self.tree;
         let entries = t.a_row.len();
-        self.equilibrate_split = if workers >= 2 && entries >= MIN_PARALLEL_ENTRIES {
+        self.equilibrate_split = if workers >= 2 && entries >= min_entries {
             t.a_col_ptr.partition_point(|&e| e < entries / 2)
         } else {
             0
@@ -439,14 +444,14 @@ impl Multifrontal {
     /// Ruiz's symmetric equilibration, three sweeps: `S ← S / sqrt(max |row of S K S|)`.
     /// Inertia is unchanged (a congruence), and the threshold and null-pivot tests become
     /// independent of how the rows happen to be scaled (MUMPS and MA57 scale too). Leaves the
-    /// values in the factor's order in `scaled`, not yet scaled: the fronts scale their own
+    /// values in the factor's order in `permuted`, not yet scaled: the fronts scale their own
     /// entries as they assemble them (in parallel).
     fn equilibrate(&mut self, values: &[f64]) {
         // The values in the permuted order once, then sweeps over contiguous arrays.
         self.permuted.clear();
         self.permuted.extend(self.a_src.iter().map(|&k| values[k]));
         self.row_scale.fill(1.0);
-        let (t, scaled, split) = (&self.tree, &self.permuted[..], self.equilibrate_split);
+        let (t, permuted, split) = (&self.tree, &self.permuted[..], self.equilibrate_split);
         let parallel = split > 0;
         for sweep in 0..3 {
             // Each half of the columns takes the row maxima of its entries; the maximum of
@@ -458,14 +463,14 @@ impl Multifrontal {
                 // S = I: the products with 1 are exact, so skip them.
                 parallel::both(
                     parallel,
-                    || row_maxima::<true>(t, scaled, scale, lo, first),
-                    || row_maxima::<true>(t, scaled, scale, hi, second),
+                    || row_maxima::<true>(t, permuted, scale, lo, first),
+                    || row_maxima::<true>(t, permuted, scale, hi, second),
                 );
             } else {
                 parallel::both(
                     parallel,
-                    || row_maxima::<false>(t, scaled, scale, lo, first),
-                    || row_maxima::<false>(t, scaled, scale, hi, second),
+                    || row_maxima::<false>(t, permuted, scale, lo, first),
+                    || row_maxima::<false>(t, permuted, scale, hi, second),
                 );
             }
             for ((s, &r1), &r2) in self
@@ -1584,7 +1589,7 @@ mod tests {
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut mf = Multifrontal::analyze(n, &ptr, &rows, Some(nx), &given, 0.1).unwrap();
             let mut run = |workers: usize| {
-                mf.set_workers(workers, 0.0);
+                mf.set_workers(workers, 0.0, 0);
                 let parallel = !mf.tree.schedule.parallel.is_empty();
                 let inertia = mf.factorize(&values);
                 let mut x = rhs.clone();
