@@ -456,23 +456,14 @@ impl Multifrontal {
         for sweep in 0..3 {
             // Each half of the columns takes the row maxima of its entries; the maximum of
             // the two is the whole's, whatever the order (NaN is skipped either way).
-            let (scale, first, second) =
-                (&self.row_scale[..], &mut self.row_max, &mut self.row_max2);
-            let (lo, hi) = (0..split, split..t.n);
-            if sweep == 0 {
-                // S = I: the products with 1 are exact, so skip them.
-                parallel::both(
-                    parallel,
-                    || row_maxima::<true>(t, permuted, scale, lo, first),
-                    || row_maxima::<true>(t, permuted, scale, hi, second),
-                );
+            let halves = (&mut self.row_max[..], &mut self.row_max2[..]);
+            // At the first sweep S = I: the products with 1 are exact, so they are skipped.
+            let sweep_halves = if sweep == 0 {
+                row_maxima_in_halves::<true>
             } else {
-                parallel::both(
-                    parallel,
-                    || row_maxima::<false>(t, permuted, scale, lo, first),
-                    || row_maxima::<false>(t, permuted, scale, hi, second),
-                );
-            }
+                row_maxima_in_halves::<false>
+            };
+            sweep_halves(parallel, t, permuted, &self.row_scale, split, halves);
             for ((s, &r1), &r2) in self
                 .row_scale
                 .iter_mut()
@@ -486,6 +477,23 @@ impl Multifrontal {
             }
         }
     }
+}
+
+/// [`row_maxima`] of the columns `..split` into the first buffer and of `split..` into the
+/// second, on two threads with `parallel`.
+fn row_maxima_in_halves<const UNIT: bool>(
+    parallel: bool,
+    t: &Tree,
+    values: &[f64],
+    scale: &[f64],
+    split: usize,
+    (first, second): (&mut [f64], &mut [f64]),
+) {
+    parallel::both(
+        parallel,
+        || row_maxima::<UNIT>(t, values, scale, 0..split, first),
+        || row_maxima::<UNIT>(t, values, scale, split..t.n, second),
+    );
 }
 
 /// The largest `|s_i a_ij s_j|` of each row `i` over the entries of columns `cols` of the
