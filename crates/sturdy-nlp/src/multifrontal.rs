@@ -129,6 +129,13 @@ struct Worker {
     positions: Vec<usize>,
     work: Vec<f64>,
     work2: Vec<f64>,
+    /// The multipliers of the pivots whose updates of the panel are pending (see
+    /// [`Worker::partial_factor`]): slot `t` holds, at `t m + j`, the entry of the pivot's
+    /// column in row `j` before it was scaled.
+    pending_w: Vec<f64>,
+    /// How many eliminated pivots may wait (at most [`PENDING_PIVOTS`]; 0: none, each
+    /// updates the panel at once).
+    pending_pivots: usize,
 }
 
 /// A symmetric matrix analysed once (ordering, supernodes, tree) and factored many times.
@@ -364,6 +371,16 @@ impl Multifrontal {
 
     /// Entries of the factor `L` stored by the last factorisation (those below its unit
     /// diagonal, in the fronts' pivot columns), or the symbolic estimate before one.
+    /// Sets how many eliminated pivots may wait to update the panel together (0: none; the
+    /// factor is the same to the bit whatever the number).
+    #[cfg(test)]
+    fn set_pending_pivots(&mut self, pending: usize) {
+        assert!(pending <= PENDING_PIVOTS);
+        for w in &mut self.workers {
+            w.pending_pivots = pending;
+        }
+    }
+
     pub(crate) fn factor_nnz(&self) -> usize {
         let stored: usize = self.workers.iter().map(|w| w.l.len()).sum();
         if stored == 0 {
@@ -530,6 +547,7 @@ impl Worker {
             fronts: vec![FrontFactor::default(); ns],
             contributions: (0..ns).map(|_| Contribution::default()).collect(),
             local: vec![usize::MAX; n],
+            pending_pivots: PENDING_PIVOTS,
             ..Worker::default()
         }
     }
@@ -697,6 +715,13 @@ impl Worker {
             // Passes over the panel's candidates: one that fails is tested again only in the
             // next pass (the eliminations may have changed it).
             let (mut next, mut found_in_pass) = (k, false);
+            // Pivots `pending..k` are eliminated, but their updates of the columns after
+            // them wait to be applied together (see `apply_pending`), except in the column
+            // tested next. That is the common case: column k passes as a 1x1 pivot, needing
+            // no interchange, so only column k must be up to date for its test. Otherwise the
+            // pending updates are applied first, and the general test follows.
+            let mut pending = k;
+            self.pending_w.resize(PENDING_PIVOTS * m, 0.0);
             while k < pe {
                 next = next.max(k);
                 if next == pe {
@@ -706,14 +731,31 @@ impl Worker {
                     (next, found_in_pass) = (k, false);
                     continue;
                 }
+                if next == k && self.pending_pivots > 0 {
+                    self.apply_pending(m, pending, k, k);
+                    if self.passes_as_one(m, k, u) {
+                        self.eliminate_one_pending(m, pe, k, k - pending);
+                        k += 1;
+                        found_in_pass = true;
+                        if k - pending == self.pending_pivots {
+                            self.flush_pending(m, pe, pending, k, k);
+                            pending = k;
+                        }
+                        continue;
+                    }
+                    self.flush_pending(m, pe, pending, k, k + 1);
+                    pending = k;
+                }
                 match self.test_pivot(m, pe, k, next, u) {
                     Some(pivot) => {
                         k = self.apply_pivot(m, pe, k, pivot);
+                        pending = k;
                         found_in_pass = true;
                     }
                     None => next += 1,
                 }
             }
+            debug_assert!(pending == k || k == pe);
             if k < pe && pe == p {
                 // Every candidate failed: delay them, unless this is a root.
                 if !is_root {
@@ -728,6 +770,68 @@ impl Worker {
             self.trailing_update(m, pe, k0, k);
         }
         Some(k)
+    }
+
+    /// Whether column `k` (up to date) passes as a 1x1 pivot at step `k`: the first test of
+    /// [`Worker::test_pivot`] for `c = k`, which reads column `k` only, and needs only its
+    /// largest entry (not the row where it is).
+    fn passes_as_one(&self, m: usize, k: usize, u: f64) -> bool {
+        let d = self.at(m, k, k);
+        let gamma = max_abs(&self.front[k * m + k + 1..(k + 1) * m]);
+        is_pivot(d) && d.abs() >= u * gamma
+    }
+
+    /// [`Worker::eliminate_one`] without the update of the fully-summed columns after `k`:
+    /// its multipliers go to slot `slot` of the pending ones instead.
+    fn eliminate_one_pending(&mut self, m: usize, p: usize, k: usize, slot: usize) {
+        let f = &mut self.front;
+        let d = f[k + k * m];
+        self.pending_w[slot * m + k + 1..slot * m + p]
+            .copy_from_slice(&f[k * m + k + 1..k * m + p]);
+        let inv = 1.0 / d;
+        for x in &mut f[k * m + k + 1..(k + 1) * m] {
+            *x *= inv;
+        }
+        self.d_diag.push(d);
+        self.d_off.push(0.0);
+    }
+
+    /// Applies the pending pivots' updates to the columns `start..p`.
+    fn flush_pending(&mut self, m: usize, p: usize, from: usize, to: usize, start: usize) {
+        if from < to {
+            for j in start..p {
+                self.apply_pending(m, from, to, j);
+            }
+        }
+    }
+
+    /// Applies the updates of the pending pivots `from..to` (1x1, in slots `0..to - from`) to
+    /// column `j` (rows `j..m`) in one pass: each entry gets the same subtractions, in the
+    /// same order, as from one [`Worker::eliminate_one`] after the other, so the factor is
+    /// the same to the bit.
+    fn apply_pending(&mut self, m: usize, from: usize, to: usize, j: usize) {
+        let (head, tail) = self.front.split_at_mut(j * m);
+        let x = &mut tail[j..m];
+        let mut ls: [&[f64]; PENDING_PIVOTS] = [&[]; PENDING_PIVOTS];
+        let mut ws = [0.0; PENDING_PIVOTS];
+        let mut n = 0;
+        for t in 0..to - from {
+            let w = self.pending_w[t * m + j];
+            // A zero multiplier is skipped, as `eliminate_one` skips it.
+            if w != 0.0 {
+                let col = (from + t) * m;
+                ls[n] = &head[col + j..col + m];
+                ws[n] = w;
+                n += 1;
+            }
+        }
+        match n {
+            0 => {}
+            1 => subtract_products::<1>(x, [ls[0]], [ws[0]]),
+            2 => subtract_products::<2>(x, [ls[0], ls[1]], [ws[0], ws[1]]),
+            3 => subtract_products::<3>(x, [ls[0], ls[1], ls[2]], [ws[0], ws[1], ws[2]]),
+            _ => subtract_products::<4>(x, [ls[0], ls[1], ls[2], ls[3]], ws),
+        }
     }
 
     /// Moves the pivot to position `k` (and `k + 1`) and eliminates it; returns the next `k`.
@@ -977,6 +1081,23 @@ impl Worker {
         self.d_off.push(b);
         self.d_diag.push(c);
         self.d_off.push(0.0);
+    }
+}
+
+/// At most this many eliminated pivots wait to update the panel together.
+const PENDING_PIVOTS: usize = 4;
+
+/// `x_i ← (…((x_i − l₀ᵢ w₀) − l₁ᵢ w₁) …) − l_{N−1,i} w_{N−1}` for every `i`.
+#[inline(always)]
+fn subtract_products<const N: usize>(x: &mut [f64], ls: [&[f64]; N], ws: [f64; N]) {
+    let len = x.len();
+    let ls = ls.map(|l| &l[..len]);
+    for i in 0..len {
+        let mut v = x[i];
+        for t in 0..N {
+            v -= ls[t][i] * ws[t];
+        }
+        x[i] = v;
     }
 }
 
@@ -1569,8 +1690,10 @@ mod tests {
     /// up to 6 workers: with 20 and up to 3, a parallel solve that replayed the subtrees'
     /// updates of the top's rows in the wrong order went unnoticed in session 14.) The values make the
     /// primal block indefinite, so that pivots are delayed, also across workers' subtrees.
+    /// Nor does the factor depend on how many eliminated pivots wait to update their panel
+    /// together (0, each at once, is the reference).
     #[test]
-    fn parallel_subtrees_give_the_sequential_factor_and_solves_bit_for_bit() {
+    fn parallel_subtrees_and_pending_updates_give_the_sequential_factor_bit_for_bit() {
         let mut parallel_runs = 0;
         for seed in 0..200u64 {
             let (nx, nc) = (
@@ -1596,8 +1719,9 @@ mod tests {
                 .collect();
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut mf = Multifrontal::analyze(n, &ptr, &rows, Some(nx), &given, 0.1).unwrap();
-            let mut run = |workers: usize| {
+            let mut run = |workers: usize, pending: usize| {
                 mf.set_workers(workers, 0.0, 0);
+                mf.set_pending_pivots(pending);
                 let parallel = !mf.tree.schedule.parallel.is_empty();
                 let inertia = mf.factorize(&values);
                 let mut x = rhs.clone();
@@ -1610,9 +1734,18 @@ mod tests {
                 let bits: Vec<u64> = [x, x1, x2].concat().iter().map(|v| v.to_bits()).collect();
                 (parallel, inertia, mf.delayed_pivots(), bits)
             };
-            let (_, inertia, delayed, x) = run(0);
-            for workers in [2, 3, 4, 6] {
-                let (parallel, p_inertia, p_delayed, p_x) = run(workers);
+            // One thread, each pivot updating its panel at once: the reference.
+            let (_, inertia, delayed, x) = run(0, 0);
+            for (workers, pending) in [
+                (0, 1),
+                (0, 2),
+                (0, PENDING_PIVOTS),
+                (2, 0),
+                (3, 3),
+                (4, PENDING_PIVOTS),
+                (6, PENDING_PIVOTS),
+            ] {
+                let (parallel, p_inertia, p_delayed, p_x) = run(workers, pending);
                 parallel_runs += usize::from(parallel);
                 assert_eq!(p_inertia.zero == 0, inertia.zero == 0, "seed {seed}");
                 if inertia.zero == 0 {
@@ -1625,7 +1758,7 @@ mod tests {
         // The patterns have independent subtrees: most runs were parallel ones.
         assert!(
             parallel_runs >= 600,
-            "only {parallel_runs} of 800 runs were parallel"
+            "only {parallel_runs} of 800 parallel runs were parallel"
         );
     }
 
