@@ -1,7 +1,7 @@
 //! The builder ([`Transcription`]) and the assembled problem ([`TrajectoryNlp`]).
 
 use crate::layout::{Block, Layout};
-use crate::term::{Term, TermId};
+use crate::term::{compile_terms, Term, TermId};
 use std::time::Instant;
 use sturdy_ad::Workspace;
 use sturdy_nlp::{EvalError, Problem};
@@ -180,6 +180,13 @@ impl Transcription {
 
     /// Lays the terms out as one sparse NLP: global indices, patterns and buffers, once.
     pub fn build(self) -> TrajectoryNlp {
+        let used: Vec<usize> = self
+            .constraints
+            .iter()
+            .chain(&self.costs)
+            .map(|s| s.term)
+            .collect();
+        compile_terms(&self.terms, &used);
         let n = self.layout.num_variables();
         let mut x_l = vec![0.0; n];
         let mut x_u = vec![0.0; n];
@@ -218,10 +225,10 @@ impl Transcription {
             let (jac0, hess0) = (jac_pattern.len(), hess_pattern.len());
             for (i, _) in set.knots.iter().enumerate() {
                 let local = &idx[i * t.n_in..(i + 1) * t.n_in];
-                for &(r, c) in &t.jacobian.pattern {
+                for &(r, c) in &t.jacobian().pattern {
                     jac_pattern.push((row + i * t.n_out + r, local[c]));
                 }
-                for &(r, c) in &t.hessian.pattern {
+                for &(r, c) in &t.hessian().pattern {
                     let (a, b) = (local[r], local[c]);
                     hess_pattern.push((a.max(b), a.min(b)));
                 }
@@ -246,10 +253,10 @@ impl Transcription {
             let (jac0, hess0) = (grad_pattern.len(), hess_pattern.len());
             for (i, _) in set.knots.iter().enumerate() {
                 let local = &idx[i * t.n_in..(i + 1) * t.n_in];
-                for &(_, c) in &t.jacobian.pattern {
+                for &(_, c) in &t.jacobian().pattern {
                     grad_pattern.push(local[c]);
                 }
-                for &(r, c) in &t.hessian.pattern {
+                for &(r, c) in &t.hessian().pattern {
                     let (a, b) = (local[r], local[c]);
                     hess_pattern.push((a.max(b), a.min(b)));
                 }
@@ -286,10 +293,10 @@ impl Transcription {
             .map(|s| {
                 let t = &self.terms[s.term];
                 s.knots.len()
-                    * t.value
+                    * t.value()
                         .n_outputs()
-                        .max(t.hessian.pattern.len())
-                        .max(t.jacobian.pattern.len())
+                        .max(t.hessian().pattern.len())
+                        .max(t.jacobian().pattern.len())
             })
             .max()
             .unwrap_or(0);
@@ -298,9 +305,9 @@ impl Transcription {
             .iter()
             .map(|t| {
                 (
-                    t.value.workspace(),
-                    t.jacobian.tape.workspace(),
-                    t.hessian.tape.workspace(),
+                    t.value().workspace(),
+                    t.jacobian().tape.workspace(),
+                    t.hessian().tape.workspace(),
                 )
             })
             .collect();
@@ -593,16 +600,16 @@ impl Plan {
             };
             let term = &tr.terms[ev.term];
             let (out, width, cost) = match kind {
-                TapeKind::Value => (ev.row0, term.n_out, term.value.len()),
+                TapeKind::Value => (ev.row0, term.n_out, term.value().len()),
                 TapeKind::Jacobian => (
                     ev.jac0,
-                    term.jacobian.pattern.len(),
-                    term.jacobian.tape.len(),
+                    term.jacobian().pattern.len(),
+                    term.jacobian().tape.len(),
                 ),
                 TapeKind::Hessian => (
                     ev.hess0,
-                    term.hessian.pattern.len(),
-                    term.hessian.tape.len(),
+                    term.hessian().pattern.len(),
+                    term.hessian().tape.len(),
                 ),
             };
             let knots = 0..set.knots.len();
@@ -726,12 +733,12 @@ impl EvalContext<'_> {
         let count = k1 - k0;
         match self.kind {
             TapeKind::Value => {
-                term.value
+                term.value()
                     .eval_many(&mut ws.0, xs, params, &mut out[start..start + count * no]);
             }
             TapeKind::Jacobian => {
-                let nnz = count * term.jacobian.pattern.len();
-                term.jacobian
+                let nnz = count * term.jacobian().pattern.len();
+                term.jacobian()
                     .tape
                     .eval_many(&mut ws.1, xs, params, &mut out[start..start + nnz]);
             }
@@ -747,8 +754,8 @@ impl EvalContext<'_> {
                         p[np] = self.weights.sigma * set.scale[k];
                     }
                 }
-                let nnz = count * term.hessian.pattern.len();
-                term.hessian.tape.eval_many(
+                let nnz = count * term.hessian().pattern.len();
+                term.hessian().tape.eval_many(
                     &mut ws.2,
                     xs,
                     &scratch.ps[..count * stride],
@@ -785,7 +792,7 @@ impl Problem for TrajectoryNlp {
             let term = &self.tr.terms[ev.term];
             let scratch = &mut self.scratch[0];
             let ws = &mut scratch.workspaces[ev.term].0;
-            term.value
+            term.value()
                 .eval_many(ws, &scratch.xs[..ni], &set.params, &mut self.out[..count]);
             f += self.out[..count]
                 .iter()
@@ -808,10 +815,10 @@ impl Problem for TrajectoryNlp {
             let ev = &self.cost_evals[e];
             let set = &self.tr.costs[e];
             let term = &self.tr.terms[ev.term];
-            let nnz = term.jacobian.pattern.len();
+            let nnz = term.jacobian().pattern.len();
             let scratch = &mut self.scratch[0];
             let ws = &mut scratch.workspaces[ev.term].1;
-            term.jacobian.tape.eval_many(
+            term.jacobian().tape.eval_many(
                 ws,
                 &scratch.xs[..ni],
                 &set.params,

@@ -1,6 +1,8 @@
 //! Terms: functions of variable blocks at a few knots, traced once and compiled.
 
 use crate::layout::{Block, Layout};
+use rayon::prelude::*;
+use std::sync::OnceLock;
 use sturdy_ad::{Function, SparseTape, Tape, Var};
 
 /// A term registered with a [`crate::Transcription`].
@@ -17,9 +19,11 @@ pub struct Term {
     pub(crate) n_in: usize,
     pub(crate) n_params: usize,
     pub(crate) n_out: usize,
-    pub(crate) value: Tape,
-    pub(crate) jacobian: SparseTape,
-    pub(crate) hessian: SparseTape,
+    /// The tapes, compiled when first needed: [`compile_terms`] compiles those of all the
+    /// terms at once, in parallel.
+    value: OnceLock<Tape>,
+    jacobian: OnceLock<SparseTape>,
+    hessian: OnceLock<SparseTape>,
     /// The traced function (for export).
     pub(crate) function: Function,
 }
@@ -45,25 +49,30 @@ impl Term {
             }
             f(&blocks, p)
         });
-        // The Hessian's tape (second derivatives) costs most: it is built beside the others.
-        let (mut value_and_jacobian, mut hessian) = (None, None);
-        sturdy_nlp::parallel::both(
-            sturdy_nlp::parallel::available(),
-            || hessian = Some(fun.lagrangian_hessian()),
-            || value_and_jacobian = Some((fun.tape(), fun.jacobian())),
-        );
-        let (value, jacobian) = value_and_jacobian.expect("both closures ran");
         Term {
             name: name.to_string(),
             inputs: inputs.to_vec(),
             n_in,
             n_params,
             n_out: fun.n_outputs(),
-            value,
-            jacobian,
-            hessian: hessian.expect("both closures ran"),
+            value: OnceLock::new(),
+            jacobian: OnceLock::new(),
+            hessian: OnceLock::new(),
             function: fun,
         }
+    }
+    /// The value tape.
+    pub(crate) fn value(&self) -> &Tape {
+        self.value.get_or_init(|| self.function.tape())
+    }
+    /// The sparse Jacobian's tape.
+    pub(crate) fn jacobian(&self) -> &SparseTape {
+        self.jacobian.get_or_init(|| self.function.jacobian())
+    }
+    /// The tape of the lower triangle of `Σ wᵢ ∇²Fᵢ`.
+    pub(crate) fn hessian(&self) -> &SparseTape {
+        self.hessian
+            .get_or_init(|| self.function.lagrangian_hessian())
     }
     /// The term's name.
     pub fn name(&self) -> &str {
@@ -75,10 +84,38 @@ impl Term {
     }
     /// Non-zeros of the Jacobian of one instance.
     pub fn jacobian_nnz(&self) -> usize {
-        self.jacobian.pattern.len()
+        self.jacobian().pattern.len()
     }
     /// Largest knot offset among its inputs (a defect between k and k+1 has 1).
     pub fn span(&self) -> usize {
         self.inputs.iter().map(|&(o, _)| o).max().unwrap_or(0)
     }
+}
+
+/// Compiles the tapes of the terms `used` (indices into `terms`, repeats allowed) not compiled
+/// yet, on all of rayon's threads: one job per tape, the Hessians (second derivatives, most of
+/// the work) first, the largest graphs first. The tapes do not depend on which thread compiles
+/// them.
+pub(crate) fn compile_terms(terms: &[Term], used: &[usize]) {
+    let mut used = used.to_vec();
+    used.sort_unstable();
+    used.dedup();
+    let mut jobs: Vec<(usize, usize, usize)> = used
+        .iter()
+        .flat_map(|&t| (0..3).map(move |kind| (kind, t, terms[t].function.graph_nodes())))
+        .collect();
+    jobs.sort_by_key(|&(kind, _, nodes)| (kind, std::cmp::Reverse(nodes)));
+    jobs.par_iter().with_max_len(1).for_each(|&(kind, t, _)| {
+        match kind {
+            0 => {
+                terms[t].hessian();
+            }
+            1 => {
+                terms[t].jacobian();
+            }
+            _ => {
+                terms[t].value();
+            }
+        };
+    });
 }
