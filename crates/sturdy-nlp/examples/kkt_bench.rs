@@ -41,12 +41,18 @@ fn main() {
         pattern.push((r - 1, c - 1));
         values.push(w[2].parse::<f64>().expect("value"));
     }
-    let t = Instant::now();
+    // The analysis, best of up to 20 (it runs once per solve).
+    let mut analysis = f64::INFINITY;
+    for _ in 0..reps.clamp(1, 20) {
+        let t = Instant::now();
+        KktSolver::analyze_kkt(n, n_primal, &pattern, Factorization::Pivoting).expect("analysis");
+        analysis = analysis.min(t.elapsed().as_secs_f64());
+    }
     let mut kkt =
         KktSolver::analyze_kkt(n, n_primal, &pattern, Factorization::Pivoting).expect("analysis");
     println!(
-        "order {n}, analysis {:.2} ms, factor entries (estimate) {}",
-        t.elapsed().as_secs_f64() * 1e3,
+        "order {n}, analysis {:.2} ms (best), factor entries (estimate) {}",
+        analysis * 1e3,
         kkt.factor_nnz()
     );
     let no_shift = vec![0.0; n];

@@ -16,7 +16,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
 
-use crate::multifrontal::Multifrontal;
+use crate::multifrontal::{bucket, Multifrontal};
 
 /// Signs of the pivots of a factorisation: by Sylvester's law of inertia, the numbers of
 /// positive, negative and zero eigenvalues of the matrix.
@@ -345,27 +345,9 @@ impl KktSolver {
                 return Err(KktError::Pattern { row, col, n });
             }
         }
-        // Columns of the lower triangle: the diagonal plus every pattern entry, sorted, unique.
-        let mut cols: Vec<Vec<usize>> = (0..n).map(|j| vec![j]).collect();
-        for &(row, col) in pattern {
-            cols[col].push(row);
-        }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for c in &mut cols {
-            c.sort_unstable();
-            c.dedup();
-            row_idx.extend_from_slice(c);
-            col_ptr.push(row_idx.len());
-        }
-        let slot_of_entry = pattern
-            .iter()
-            .map(|&(row, col)| {
-                let rows = &row_idx[col_ptr[col]..col_ptr[col + 1]];
-                col_ptr[col] + rows.binary_search(&row).unwrap_or(0)
-            })
-            .collect();
+        // Columns of the lower triangle: the diagonal plus every pattern entry, sorted, unique;
+        // and the slot of each pattern entry in them.
+        let (col_ptr, row_idx, slot_of_entry) = lower_csc(n, pattern);
         let mut diagonal_given = vec![false; n];
         for &(row, col) in pattern {
             if row == col {
@@ -869,4 +851,39 @@ fn faer_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64], n: usize) 
         }
     }
     inertia
+}
+
+/// The lower-triangle CSC (`col_ptr`, `row_idx`) of the diagonal and `pattern` (row >= column,
+/// repeats allowed): each column's rows sorted and unique. Also the slot of each pattern entry
+/// in it. Two stable bucket passes, by row then by column, leave the rows of each column in
+/// order without sorting.
+fn lower_csc(n: usize, pattern: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    // Entry e < pattern.len() is a pattern entry, the others the diagonal.
+    let entry = |e: usize| {
+        if e < pattern.len() {
+            pattern[e]
+        } else {
+            (e - pattern.len(), e - pattern.len())
+        }
+    };
+    let total = pattern.len() + n;
+    let (_, by_row) = bucket(n, (0..total).map(|e| (entry(e).0, e)));
+    let (raw_ptr, by_col) = bucket(n, by_row.iter().map(|&e| (entry(e).1, e)));
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::with_capacity(total);
+    let mut slot = vec![0; pattern.len()];
+    col_ptr.push(0);
+    for c in 0..n {
+        for &e in &by_col[raw_ptr[c]..raw_ptr[c + 1]] {
+            let row = entry(e).0;
+            if row_idx.len() == col_ptr[c] || row_idx.last() != Some(&row) {
+                row_idx.push(row);
+            }
+            if e < pattern.len() {
+                slot[e] = row_idx.len() - 1;
+            }
+        }
+        col_ptr.push(row_idx.len());
+    }
+    (col_ptr, row_idx, slot)
 }

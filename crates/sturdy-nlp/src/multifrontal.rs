@@ -274,23 +274,17 @@ impl Multifrontal {
                 next[p] += 1;
             }
         }
-        // The permuted lower triangle, by column.
-        let mut per_col: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
-        for c in 0..n {
-            for slot in col_ptr[c]..col_ptr[c + 1] {
-                let (pr, pc) = (inverse[row_idx[slot]], inverse[c]);
-                per_col[pr.min(pc)].push((pr.max(pc), slot));
-            }
-        }
-        let mut a_col_ptr = vec![0];
-        let (mut a_row, mut a_src) = (Vec::new(), Vec::new());
-        for col in &per_col {
-            for &(r, slot) in col {
-                a_row.push(r);
-                a_src.push(slot);
-            }
-            a_col_ptr.push(a_row.len());
-        }
+        // The permuted lower triangle, by column (each column's entries in the caller's order).
+        let (a_col_ptr, permuted) = bucket(
+            n,
+            (0..n)
+                .flat_map(|c| (col_ptr[c]..col_ptr[c + 1]).map(move |slot| (c, slot)))
+                .map(|(c, slot)| {
+                    let (pr, pc) = (inverse[row_idx[slot]], inverse[c]);
+                    (pr.min(pc), (pr.max(pc), slot))
+                }),
+        );
+        let (a_row, a_src): (Vec<usize>, Vec<usize>) = permuted.into_iter().unzip();
         let tree = Tree {
             n,
             a_col_ptr,
@@ -1263,6 +1257,29 @@ impl Multifrontal {
             }
         }
     }
+}
+
+/// Groups `(key, value)` pairs by key (`key < keys`), stably: returns `ptr` and `values` with
+/// the values of key `k` at `values[ptr[k]..ptr[k + 1]]`, in the order they came. A counting
+/// sort: the analysis builds its sparse structures with it instead of a vector per key.
+pub(crate) fn bucket<T: Copy + Default>(
+    keys: usize,
+    pairs: impl Iterator<Item = (usize, T)> + Clone,
+) -> (Vec<usize>, Vec<T>) {
+    let mut ptr = vec![0usize; keys + 1];
+    for (k, _) in pairs.clone() {
+        ptr[k + 1] += 1;
+    }
+    for k in 0..keys {
+        ptr[k + 1] += ptr[k];
+    }
+    let mut next = ptr.clone();
+    let mut values = vec![T::default(); ptr[keys]];
+    for (k, v) in pairs {
+        values[next[k]] = v;
+        next[k] += 1;
+    }
+    (ptr, values)
 }
 
 /// A fill-reducing order for a KKT matrix that keeps each constraint row next to a variable of
