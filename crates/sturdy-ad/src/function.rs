@@ -134,6 +134,7 @@ impl Function {
     /// forward or reverse mode over it, whichever gives the shorter tape.
     pub fn lagrangian_hessian(&self) -> SparseTape {
         let mut g = self.graph.clone();
+        g.reserve(2 * self.graph.len());
         let mut lagrangian = g.constant(0.0);
         for (i, &y) in self.outputs.iter().enumerate() {
             let w = g.param((self.n_param + i) as u32);
@@ -186,7 +187,11 @@ fn jacobian_of(
         let tape = Tape::compile(g, &nodes, n_in, n_param);
         (pattern, tape)
     };
+    // Derivative graphs grow to several times the function's (up to about eight for a
+    // Hessian's second derivatives).
+    let grown = 4 * graph.len();
     let mut gr = graph.clone();
+    gr.reserve(grown);
     let mut rev = Vec::new();
     for (r, &y) in outputs.iter().enumerate() {
         for (c, d) in gradient(&mut gr, y) {
@@ -195,6 +200,7 @@ fn jacobian_of(
     }
     let reverse = build(rev, &gr);
     let mut gf = graph.clone();
+    gf.reserve(grown);
     let mut fwd = Vec::new();
     for c in 0..n_in {
         for (r, d) in tangent(&mut gf, outputs, c as u32) {
@@ -260,48 +266,79 @@ fn drop_identically_zero(
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
     };
-    let (mut val, mut bound) = (vec![0.0f64; n], vec![0.0f64; n]);
-    for _ in 0..5 {
-        let x: Vec<f64> = (0..n_in).map(|_| 2.0 * uniform()).collect();
-        let p: Vec<f64> = (0..n_param).map(|_| uniform()).collect();
-        for id in 0..n {
-            let (v, b) = match g.node(id as NodeId) {
-                Node::Input(i) => (x[i as usize], x[i as usize].abs()),
-                Node::Param(i) => (p[i as usize], p[i as usize].abs()),
-                Node::Const(bits) => (f64::from_bits(bits), f64::from_bits(bits).abs()),
-                Node::Bin(op, a, c) => {
-                    let (va, vc, ba, bc) = (
-                        val[a as usize],
-                        val[c as usize],
-                        bound[a as usize],
-                        bound[c as usize],
-                    );
-                    match op {
-                        BinOp::Add => (va + vc, ba + bc),
-                        BinOp::Sub => (va - vc, ba + bc),
-                        BinOp::Mul => (va * vc, ba * bc),
-                        BinOp::Div => (va / vc, ba / vc.abs()),
-                        BinOp::Atan2 => {
-                            let v = va.atan2(vc);
-                            (v, v.abs())
-                        }
-                    }
-                }
-                Node::Un(UnOp::Neg, a) => (-val[a as usize], bound[a as usize]),
-                Node::Un(op, a) => {
-                    let v = apply_unary(op, val[a as usize]);
-                    (v, v.abs())
-                }
-                Node::Powi(a, k) => {
-                    let v = val[a as usize].powi(k);
-                    (v, v.abs())
-                }
-            };
-            val[id] = v;
-            bound[id] = b;
+    // The five test points, drawn in the order of one point after the other, then evaluated
+    // together: one pass over the graph, five lanes per node.
+    const POINTS: usize = 5;
+    let mut xs = vec![[0.0f64; POINTS]; n_in];
+    let mut ps = vec![[0.0f64; POINTS]; n_param];
+    for t in 0..POINTS {
+        for x in xs.iter_mut() {
+            x[t] = 2.0 * uniform();
         }
-        for (z, &node) in zero_everywhere.iter_mut().zip(&nodes) {
-            let (v, b) = (val[node as usize], bound[node as usize]);
+        for p in ps.iter_mut() {
+            p[t] = uniform();
+        }
+    }
+    #[inline(always)]
+    fn lanes(f: impl Fn(usize) -> (f64, f64)) -> ([f64; POINTS], [f64; POINTS]) {
+        let (mut v, mut b) = ([0.0; POINTS], [0.0; POINTS]);
+        for t in 0..POINTS {
+            (v[t], b[t]) = f(t);
+        }
+        (v, b)
+    }
+    let (mut val, mut bound) = (vec![[0.0f64; POINTS]; n], vec![[0.0f64; POINTS]; n]);
+    for id in 0..n {
+        let (v, b) = match g.node(id as NodeId) {
+            Node::Input(i) => lanes(|t| (xs[i as usize][t], xs[i as usize][t].abs())),
+            Node::Param(i) => lanes(|t| (ps[i as usize][t], ps[i as usize][t].abs())),
+            Node::Const(bits) => {
+                let c = f64::from_bits(bits);
+                ([c; POINTS], [c.abs(); POINTS])
+            }
+            Node::Bin(op, a, c) => {
+                let (va, vc, ba, bc) = (
+                    val[a as usize],
+                    val[c as usize],
+                    bound[a as usize],
+                    bound[c as usize],
+                );
+                match op {
+                    BinOp::Add => lanes(|t| (va[t] + vc[t], ba[t] + bc[t])),
+                    BinOp::Sub => lanes(|t| (va[t] - vc[t], ba[t] + bc[t])),
+                    BinOp::Mul => lanes(|t| (va[t] * vc[t], ba[t] * bc[t])),
+                    BinOp::Div => lanes(|t| (va[t] / vc[t], ba[t] / vc[t].abs())),
+                    BinOp::Atan2 => lanes(|t| {
+                        let v = va[t].atan2(vc[t]);
+                        (v, v.abs())
+                    }),
+                }
+            }
+            Node::Un(UnOp::Neg, a) => {
+                let (va, ba) = (val[a as usize], bound[a as usize]);
+                lanes(|t| (-va[t], ba[t]))
+            }
+            Node::Un(op, a) => {
+                let va = val[a as usize];
+                lanes(|t| {
+                    let v = apply_unary(op, va[t]);
+                    (v, v.abs())
+                })
+            }
+            Node::Powi(a, k) => {
+                let va = val[a as usize];
+                lanes(|t| {
+                    let v = va[t].powi(k);
+                    (v, v.abs())
+                })
+            }
+        };
+        val[id] = v;
+        bound[id] = b;
+    }
+    for (z, &node) in zero_everywhere.iter_mut().zip(&nodes) {
+        for t in 0..POINTS {
+            let (v, b) = (val[node as usize][t], bound[node as usize][t]);
             // Zero up to rounding relative to the bound, and small in absolute terms too: in
             // deep graphs with divisions (ABA's articulated inertias) the bound can exceed the
             // values by many orders of magnitude, and a real entry of size 1 must not pass for

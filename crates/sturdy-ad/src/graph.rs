@@ -162,6 +162,13 @@ impl Graph {
         Self::default()
     }
 
+    /// Makes room for `additional` more nodes (a derivative graph grows its function's
+    /// several times: reserving at once spares the lookup's rehashes on the way).
+    pub(crate) fn reserve(&mut self, additional: usize) {
+        self.nodes.reserve(additional);
+        self.lookup.reserve(additional);
+    }
+
     /// Number of nodes.
     pub fn len(&self) -> usize {
         self.nodes.len()
