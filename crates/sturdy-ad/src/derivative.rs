@@ -114,7 +114,8 @@ pub(crate) fn gradient(g: &mut Graph, output: NodeId) -> Vec<(u32, NodeId)> {
             });
         }
     }
-    grad.sort_by_key(|&(i, _)| i);
+    // Each input is one node, so the keys are distinct and any sort gives this order.
+    grad.sort_unstable_by_key(|&(i, _)| i);
     grad.retain(|&(_, d)| g.constant_value(d) != Some(0.0));
     grad
 }

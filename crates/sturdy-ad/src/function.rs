@@ -181,7 +181,8 @@ fn jacobian_of(
             .filter(|&((r, c), _)| keep(r, c))
             .map(|((r, c), d)| ((row_name(r), c), d))
             .collect();
-        entries.sort_by_key(|&(rc, _)| rc);
+        // Distinct (row, column) keys: an unstable sort gives the same order.
+        entries.sort_unstable_by_key(|&(rc, _)| rc);
         let (pattern, nodes): (Vec<_>, Vec<_>) = entries.into_iter().unzip();
         let (pattern, nodes) = drop_identically_zero(g, pattern, nodes, n_in, n_param);
         let tape = Tape::compile(g, &nodes, n_in, n_param);

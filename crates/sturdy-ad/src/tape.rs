@@ -214,7 +214,8 @@ impl Tape {
                 .max()
                 .unwrap_or(0);
         }
-        pending.sort_by_key(|p| (level[p.id], p.code as u8, p.id));
+        // The id makes every key distinct: an unstable sort gives the same order.
+        pending.sort_unstable_by_key(|p| (level[p.id], p.code as u8, p.id));
         // Last use of every value, as a position in that order; outputs live to the end.
         let mut last_use = vec![0usize; n];
         for (pos, p) in pending.iter().enumerate() {
