@@ -363,8 +363,6 @@ impl Multifrontal {
             .collect();
     }
 
-    /// Entries of the factor `L` stored by the last factorisation (those below its unit
-    /// diagonal, in the fronts' pivot columns), or the symbolic estimate before one.
     /// Sets how many eliminated pivots may wait to update the panel together (0: none; the
     /// factor is the same to the bit whatever the number).
     #[cfg(test)]
@@ -375,6 +373,8 @@ impl Multifrontal {
         }
     }
 
+    /// Entries of the factor `L` stored by the last factorisation (those below its unit
+    /// diagonal, in the fronts' pivot columns), or the symbolic estimate before one.
     pub(crate) fn factor_nnz(&self) -> usize {
         let stored: usize = self.workers.iter().map(|w| w.l.len()).sum();
         if stored == 0 {

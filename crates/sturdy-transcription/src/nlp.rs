@@ -180,13 +180,7 @@ impl Transcription {
 
     /// Lays the terms out as one sparse NLP: global indices, patterns and buffers, once.
     pub fn build(self) -> TrajectoryNlp {
-        let used: Vec<usize> = self
-            .constraints
-            .iter()
-            .chain(&self.costs)
-            .map(|s| s.term)
-            .collect();
-        compile_terms(&self.terms, &used);
+        compile_terms(&self.terms);
         let n = self.layout.num_variables();
         let mut x_l = vec![0.0; n];
         let mut x_u = vec![0.0; n];

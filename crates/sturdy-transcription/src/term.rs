@@ -92,17 +92,12 @@ impl Term {
     }
 }
 
-/// Compiles the tapes of the terms `used` (indices into `terms`, repeats allowed) not compiled
-/// yet, on all of rayon's threads: one job per tape, the Hessians (second derivatives, most of
-/// the work) first, the largest graphs first. The tapes do not depend on which thread compiles
-/// them.
-pub(crate) fn compile_terms(terms: &[Term], used: &[usize]) {
-    let mut used = used.to_vec();
-    used.sort_unstable();
-    used.dedup();
-    let mut jobs: Vec<(usize, usize, usize)> = used
-        .iter()
-        .flat_map(|&t| (0..3).map(move |kind| (kind, t, terms[t].function.graph_nodes())))
+/// Compiles the tapes of all `terms` not compiled yet, on all of rayon's threads: one job per
+/// tape, the Hessians (second derivatives, most of the work) first, the largest graphs first.
+/// The tapes do not depend on which thread compiles them.
+pub(crate) fn compile_terms(terms: &[Term]) {
+    let mut jobs: Vec<(usize, usize, usize)> = (0..terms.len())
+        .flat_map(|t| (0..3).map(move |kind| (kind, t, terms[t].function.graph_nodes())))
         .collect();
     jobs.sort_by_key(|&(kind, _, nodes)| (kind, std::cmp::Reverse(nodes)));
     jobs.par_iter().with_max_len(1).for_each(|&(kind, t, _)| {
