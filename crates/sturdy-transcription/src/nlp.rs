@@ -523,7 +523,7 @@ impl TrajectoryNlp {
 
 /// Which of a term's tapes an evaluation runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum TapeKind {
+pub(crate) enum TapeKind {
     Value = 0,
     Jacobian = 1,
     Hessian = 2,

@@ -1,6 +1,7 @@
 //! Terms: functions of variable blocks at a few knots, traced once and compiled.
 
 use crate::layout::{Block, Layout};
+use crate::nlp::TapeKind;
 use rayon::prelude::*;
 use std::sync::OnceLock;
 use sturdy_ad::{Function, SparseTape, Tape, Var};
@@ -96,21 +97,24 @@ impl Term {
 /// tape, the Hessians (second derivatives, most of the work) first, the largest graphs first.
 /// The tapes do not depend on which thread compiles them.
 pub(crate) fn compile_terms(terms: &[Term]) {
-    let mut jobs: Vec<(usize, usize, usize)> = (0..terms.len())
-        .flat_map(|t| (0..3).map(move |kind| (kind, t, terms[t].function.graph_nodes())))
+    let kinds = [TapeKind::Hessian, TapeKind::Jacobian, TapeKind::Value];
+    let mut jobs: Vec<(usize, TapeKind, usize)> = kinds
+        .iter()
+        .enumerate()
+        .flat_map(|(rank, &kind)| (0..terms.len()).map(move |t| (rank, kind, t)))
         .collect();
-    jobs.sort_by_key(|&(kind, _, nodes)| (kind, std::cmp::Reverse(nodes)));
-    jobs.par_iter().with_max_len(1).for_each(|&(kind, t, _)| {
-        match kind {
-            0 => {
+    jobs.sort_by_key(|&(rank, _, t)| (rank, std::cmp::Reverse(terms[t].function.graph_nodes())));
+    jobs.par_iter()
+        .with_max_len(1)
+        .for_each(|&(_, kind, t)| match kind {
+            TapeKind::Hessian => {
                 terms[t].hessian();
             }
-            1 => {
+            TapeKind::Jacobian => {
                 terms[t].jacobian();
             }
-            _ => {
+            TapeKind::Value => {
                 terms[t].value();
             }
-        };
-    });
+        });
 }
