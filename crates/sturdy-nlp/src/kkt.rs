@@ -16,6 +16,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
 
+use crate::barrier::norm_inf;
 use crate::multifrontal::{bucket, Multifrontal};
 
 /// Signs of the pivots of a factorisation: by Sylvester's law of inertia, the numbers of
@@ -146,7 +147,7 @@ impl Refinement {
         }
         self.b.copy_from_slice(rhs);
         self.norm = f64::INFINITY;
-        self.target = 1e-10 * rhs.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        self.target = 1e-10 * norm_inf(rhs);
     }
 
     /// `x += correction`, the correction being the residual's solve.
@@ -203,12 +204,12 @@ impl Gmres {
         }
         self.done = 0;
         kkt.residual_without(x, b, &mut self.r, removed);
-        self.start = max_norm(&self.r);
+        self.start = norm_inf(&self.r);
         // Nothing to do below the target of iterative refinement (1e-10 of the right-hand
         // side). Once started, the steps go on to 1e-13: the directions they are for hardly
         // show in the residual (σ small), so stopping at the target leaves them (measured on
         // the 3D task: 279 iterations against 51).
-        let target = 1e-10 * max_norm(b);
+        let target = 1e-10 * norm_inf(b);
         self.stop = 1e-3 * target;
         let beta = dot(&self.r, &self.r).sqrt();
         if self.start <= target || beta == 0.0 || !beta.is_finite() {
@@ -293,7 +294,7 @@ impl Gmres {
             }
         }
         kkt.residual_without(&self.w, b, &mut self.r, removed);
-        let end = max_norm(&self.r);
+        let end = norm_inf(&self.r);
         let start = self.start;
         if end < start {
             x.copy_from_slice(&self.w);
@@ -307,10 +308,6 @@ impl Gmres {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
-}
-
-fn max_norm(a: &[f64]) -> f64 {
-    a.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
 impl KktSolver {
@@ -547,13 +544,20 @@ impl KktSolver {
     fn multiply(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
+            // Row j's sum stays in a register over its column: the same additions in the same
+            // order as `y[j] += …` per entry, without reloading y[j] after each store to y[i]
+            // (i ≠ j, which the compiler cannot assume).
+            let (xj, mut yj) = (x[j], y[j]);
             for p in self.col_ptr[j]..self.col_ptr[j + 1] {
                 let (i, v) = (self.row_idx[p], self.values[p]);
-                y[i] += v * x[j];
-                if i != j {
-                    y[j] += v * x[i];
+                if i == j {
+                    yj += v * xj;
+                } else {
+                    y[i] += v * xj;
+                    yj += v * x[i];
                 }
             }
+            y[j] = yj;
         }
     }
 
@@ -680,7 +684,7 @@ impl KktSolver {
         for (r, bi) in st.residual.iter_mut().zip(&st.b) {
             *r = bi - *r;
         }
-        let new_norm = st.residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        let new_norm = norm_inf(&st.residual);
         if step > 0 && new_norm >= st.norm {
             // The last correction made it worse (a nearly singular matrix): undo it.
             x.copy_from_slice(&st.previous);
@@ -886,4 +890,70 @@ fn lower_csc(n: usize, pattern: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>, V
         col_ptr.push(row_idx.len());
     }
     (col_ptr, row_idx, slot)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `multiply` keeps each row's sum in a register; the result must be the one of the plain
+    /// loop that adds every entry's two products to `y` in memory, to the bit (the residuals of
+    /// refinement and GMRES, and with them every trajectory, depend on it), and the symmetric
+    /// product to rounding (a dense oracle).
+    #[test]
+    fn multiply_gives_the_entry_by_entry_product_bit_for_bit() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 60;
+        let mut pattern = Vec::new();
+        for j in 0..n {
+            for i in j..n {
+                if i == j || next() < 0.15 {
+                    pattern.push((i, j));
+                }
+            }
+        }
+        // Some entries twice (they add), and a large diagonal so that the factorisation goes.
+        pattern.extend_from_within(5..15);
+        let values: Vec<f64> = pattern
+            .iter()
+            .map(|&(i, j)| if i == j { 50.0 + next() } else { next() - 0.5 })
+            .collect();
+        let mut kkt = KktSolver::analyze(n, &pattern).expect("pattern");
+        kkt.factorize(&values, &vec![0.0; n]).expect("values");
+        let x: Vec<f64> = (0..n).map(|_| next() * 2.0 - 1.0).collect();
+        let mut y = vec![0.0; n];
+        kkt.multiply(&x, &mut y);
+
+        let mut reference = vec![0.0; n];
+        for j in 0..n {
+            for p in kkt.col_ptr[j]..kkt.col_ptr[j + 1] {
+                let (i, v) = (kkt.row_idx[p], kkt.values[p]);
+                reference[i] += v * x[j];
+                if i != j {
+                    reference[j] += v * x[i];
+                }
+            }
+        }
+        for (a, b) in y.iter().zip(&reference) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+
+        let mut dense = vec![0.0; n * n];
+        for (&(i, j), &v) in pattern.iter().zip(&values) {
+            dense[i * n + j] += v;
+            if i != j {
+                dense[j * n + i] += v;
+            }
+        }
+        for i in 0..n {
+            let yi: f64 = (0..n).map(|j| dense[i * n + j] * x[j]).sum();
+            assert!((yi - y[i]).abs() <= 1e-12 * (1.0 + yi.abs()), "row {i}");
+        }
+    }
 }

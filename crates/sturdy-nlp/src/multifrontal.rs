@@ -31,6 +31,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
 
+use crate::barrier::norm_inf;
 use crate::kkt::{Inertia, KktError};
 use crate::parallel;
 
@@ -771,7 +772,7 @@ impl Worker {
     /// largest entry (not the row where it is).
     fn passes_as_one(&self, m: usize, k: usize, u: f64) -> bool {
         let d = self.at(m, k, k);
-        let gamma = max_abs(&self.front[k * m + k + 1..(k + 1) * m]);
+        let gamma = norm_inf(&self.front[k * m + k + 1..(k + 1) * m]);
         is_pivot(d) && d.abs() >= u * gamma
     }
 
@@ -942,9 +943,9 @@ impl Worker {
         }
         let rest = &column[p..];
         let rest_max = if (p..m).contains(&skip) {
-            max_abs(&rest[..skip - p]).max(max_abs(&rest[skip - p + 1..]))
+            norm_inf(&rest[..skip - p]).max(norm_inf(&rest[skip - p + 1..]))
         } else {
-            max_abs(rest)
+            norm_inf(rest)
         };
         (arg_val.max(rest_max), arg, second.max(rest_max))
     }
@@ -1642,20 +1643,6 @@ impl Tree {
 /// `m − 1, m − 2, ...` entries.
 fn column_offset(m: usize, j: usize) -> usize {
     j * (m - 1) - j * j.saturating_sub(1) / 2
-}
-
-/// Largest |x_i| (0 for none; NaNs ignored, as `f64::max` does), eight lanes at a time.
-fn max_abs(x: &[f64]) -> f64 {
-    let mut lanes = [0.0f64; 8];
-    let chunks = x.chunks_exact(8);
-    let tail = chunks.remainder();
-    for chunk in chunks {
-        for (lane, v) in lanes.iter_mut().zip(chunk) {
-            *lane = lane.max(v.abs());
-        }
-    }
-    let tail_max = tail.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    lanes.iter().fold(tail_max, |a, &v| a.max(v))
 }
 
 /// Whether a diagonal entry (or a 2x2 block's determinant) can be a pivot: finite and not zero.

@@ -83,7 +83,7 @@ impl<'a, F: Feasibility> Restoration<'a, F> {
         let m = inner.m();
         let mut c_r = vec![0.0; m];
         inner.residual(w_r, &mut c_r)?;
-        let mu_r = mu.max(c_r.iter().fold(0.0f64, |a, v| a.max(v.abs())));
+        let mu_r = mu.max(norm_inf(&c_r));
         let n_jac_w = inner.jacobian_pattern().len();
         let n_hess_w = inner.hessian_pattern().len();
         Ok(Restoration {
@@ -116,7 +116,7 @@ impl<'a, F: Feasibility> Restoration<'a, F> {
 
     /// `‖c(w)‖_∞` at the restoration's starting point.
     pub fn inf_pr_start(&self) -> f64 {
-        self.c_r.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+        norm_inf(&self.c_r)
     }
 
     /// `‖c(w)‖₁` at the restoration's starting point.
