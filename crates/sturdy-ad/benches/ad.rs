@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the planar biped's inverse-dynamics residual
 //! r(q, v, a, u, λ) = RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c (9 equations, 41 inputs): tape sizes, and
-//! evaluation times of the value, the Jacobian values and the Lagrangian-Hessian values.
+//! evaluation times of the value, the Jacobian values and the Lagrangian-Hessian values, at one
+//! point per call and at a trajectory's 109 knots per call (`eval_many`).
 //!
 //!     cargo bench -p sturdy-ad --bench ad
 
@@ -79,6 +80,39 @@ fn benches(c: &mut Criterion) {
     });
     g.bench_function("f64_direct", |b| {
         b.iter(|| black_box(inverse_dynamics_residual(&model, &xs[next()])[0]))
+    });
+    g.finish();
+
+    // The same tapes at a trajectory's 109 knots in one call (`eval_many`, LANES points at a
+    // time), the per-call time divided by 109 to compare with the one-point figures above.
+    const KNOTS: usize = 109;
+    let knots: Vec<f64> = xs[..KNOTS].concat();
+    let weights: Vec<f64> = (0..KNOTS).flat_map(|_| w.iter().copied()).collect();
+    let mut g = c.benchmark_group("residual_at_109_knots");
+    g.sample_size(40)
+        .warm_up_time(Duration::from_millis(700))
+        .measurement_time(Duration::from_secs(2))
+        .throughput(criterion::Throughput::Elements(KNOTS as u64));
+    let mut y = vec![0.0; KNOTS * f.n_outputs()];
+    g.bench_function("value", |b| {
+        b.iter(|| {
+            value.eval_many(&mut wv, &knots, &[], &mut y);
+            black_box(y[0])
+        })
+    });
+    let mut jv = vec![0.0; KNOTS * jac.pattern.len()];
+    g.bench_function("jacobian", |b| {
+        b.iter(|| {
+            jac.tape.eval_many(&mut wj, &knots, &[], &mut jv);
+            black_box(jv[0])
+        })
+    });
+    let mut hv = vec![0.0; KNOTS * hes.pattern.len()];
+    g.bench_function("lagrangian_hessian", |b| {
+        b.iter(|| {
+            hes.tape.eval_many(&mut wh, &knots, &weights, &mut hv);
+            black_box(hv[0])
+        })
     });
     g.finish();
 }

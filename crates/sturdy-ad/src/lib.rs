@@ -25,5 +25,5 @@ mod var;
 
 pub use function::{Function, SparseTape};
 pub use graph::{BinOp, Graph, Node, NodeId, UnOp};
-pub use tape::{Tape, Workspace};
+pub use tape::{Tape, Workspace, LANES};
 pub use var::{smooth_norm, Var};

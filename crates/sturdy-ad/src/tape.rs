@@ -95,11 +95,17 @@ pub struct Tape {
     n_param: usize,
 }
 
-/// The slot array of a tape, with its constants in place. Create it once
-/// ([`Tape::workspace`]) and reuse it for every evaluation.
+/// Points evaluated together by [`Tape::eval_many`]: each slot holds one value per point, and
+/// each instruction runs on all of them at once (one vector operation for the arithmetic).
+pub const LANES: usize = 8;
+
+/// The slot arrays of a tape, with its constants in place: one value per slot for
+/// [`Tape::eval`], [`LANES`] for [`Tape::eval_many`]. Create it once ([`Tape::workspace`]) and
+/// reuse it for every evaluation.
 #[derive(Clone, Debug)]
 pub struct Workspace {
     slots: Vec<f64>,
+    lanes: Vec<[f64; LANES]>,
 }
 
 impl Tape {
@@ -332,10 +338,12 @@ impl Tape {
     /// A workspace for this tape.
     pub fn workspace(&self) -> Workspace {
         let mut slots = vec![0.0; self.n_slots];
+        let mut lanes = vec![[0.0; LANES]; self.n_slots];
         for &(s, v) in &self.consts {
             slots[s as usize] = v;
+            lanes[s as usize] = [v; LANES];
         }
-        Workspace { slots }
+        Workspace { slots, lanes }
     }
 
     /// Evaluates at `(x, p)` into `out` (length [`Tape::n_outputs`]).
@@ -398,7 +406,25 @@ impl Tape {
 
     /// Evaluates at many points: `xs` holds the points one after another (`count · n_inputs`
     /// values), `ps` either one parameter vector for all or one per point, `out` receives
-    /// `count · n_outputs` values.
+    /// `count · n_outputs` values. The points go [`LANES`] at a time through the tape; each gets
+    /// the operations [`Tape::eval`] gives it, in the same order, so its outputs are `eval`'s to
+    /// the bit.
+    ///
+    /// ```
+    /// use sturdy_ad::Function;
+    /// use sturdy_spatial::Real;
+    /// let f = Function::trace(1, 0, |x, _| vec![x[0] * x[0] + x[0].sin()]);
+    /// let tape = f.tape();
+    /// let mut ws = tape.workspace();
+    /// let xs: Vec<f64> = (0..11).map(|k| 0.1 * k as f64).collect();
+    /// let mut many = vec![0.0; 11];
+    /// tape.eval_many(&mut ws, &xs, &[], &mut many);
+    /// for (x, y) in xs.iter().zip(&many) {
+    ///     let mut one = [0.0];
+    ///     tape.eval(&mut ws, &[*x], &[], &mut one);
+    ///     assert_eq!(one[0].to_bits(), y.to_bits());
+    /// }
+    /// ```
     pub fn eval_many(&self, ws: &mut Workspace, xs: &[f64], ps: &[f64], out: &mut [f64]) {
         let (ni, np, no) = (self.n_in.max(1), self.n_param, self.outputs.len());
         let count = if self.n_in == 0 {
@@ -407,7 +433,7 @@ impl Tape {
             xs.len() / ni
         };
         let shared = ps.len() == np;
-        for k in 0..count {
+        let point = |k: usize| {
             let x = if self.n_in == 0 {
                 &xs[0..0]
             } else {
@@ -418,7 +444,103 @@ impl Tape {
             } else {
                 &ps[k * np..(k + 1) * np]
             };
+            (x, p)
+        };
+        let mut k = 0;
+        while count - k >= 2 {
+            let lanes = (count - k).min(LANES);
+            self.eval_lanes(ws, |l| point(k + l.min(lanes - 1)));
+            for (o, &s) in self.outputs.iter().enumerate() {
+                let v = &ws.lanes[s as usize];
+                for (l, &vl) in v.iter().enumerate().take(lanes) {
+                    out[(k + l) * no + o] = vl;
+                }
+            }
+            k += lanes;
+        }
+        if k < count {
+            let (x, p) = point(k);
             self.eval(ws, x, p, &mut out[k * no..(k + 1) * no]);
+        }
+    }
+
+    /// [`Tape::eval`] at [`LANES`] points at once, the inputs and parameters of lane `l` from
+    /// `point(l)`, into the lanes of the workspace.
+    fn eval_lanes<'a>(&self, ws: &mut Workspace, point: impl Fn(usize) -> (&'a [f64], &'a [f64])) {
+        let w = &mut ws.lanes[..];
+        for l in 0..LANES {
+            let (x, p) = point(l);
+            for &(s, i) in &self.inputs {
+                w[s as usize][l] = x[i as usize];
+            }
+            for &(s, i) in &self.params {
+                w[s as usize][l] = p[i as usize];
+            }
+        }
+        // Each macro reads its operands' lanes before it writes the destination's (which may
+        // be one of them), as `eval` does.
+        macro_rules! unary {
+            ($block:expr, |$a:ident| $e:expr) => {
+                for ins in $block {
+                    let a = w[ins.a as usize];
+                    w[ins.dst as usize] = std::array::from_fn(|l| {
+                        let $a = a[l];
+                        $e
+                    });
+                }
+            };
+        }
+        macro_rules! binary {
+            ($block:expr, |$a:ident, $b:ident| $e:expr) => {
+                for ins in $block {
+                    let (a, b) = (w[ins.a as usize], w[ins.b as usize]);
+                    w[ins.dst as usize] = std::array::from_fn(|l| {
+                        let ($a, $b) = (a[l], b[l]);
+                        $e
+                    });
+                }
+            };
+        }
+        macro_rules! ternary {
+            ($block:expr, |$a:ident, $b:ident, $c:ident| $e:expr) => {
+                for ins in $block {
+                    let (a, b, c) = (w[ins.a as usize], w[ins.b as usize], w[ins.c as usize]);
+                    w[ins.dst as usize] = std::array::from_fn(|l| {
+                        let ($a, $b, $c) = (a[l], b[l], c[l]);
+                        $e
+                    });
+                }
+            };
+        }
+        for &(code, start, end) in &self.blocks {
+            let block = &self.instrs[start as usize..end as usize];
+            match code {
+                Code::Add => binary!(block, |a, b| a + b),
+                Code::Sub => binary!(block, |a, b| a - b),
+                Code::Mul => binary!(block, |a, b| a * b),
+                Code::Div => binary!(block, |a, b| a / b),
+                Code::Atan2 => binary!(block, |a, b| a.atan2(b)),
+                Code::Neg => unary!(block, |a| -a),
+                Code::Sin => unary!(block, |a| a.sin()),
+                Code::Cos => unary!(block, |a| a.cos()),
+                Code::Tan => unary!(block, |a| a.tan()),
+                Code::Sqrt => unary!(block, |a| a.sqrt()),
+                Code::Exp => unary!(block, |a| a.exp()),
+                Code::Ln => unary!(block, |a| a.ln()),
+                Code::Tanh => unary!(block, |a| a.tanh()),
+                Code::Abs => unary!(block, |a| a.abs()),
+                Code::Sign => unary!(block, |a| apply_unary(UnOp::Sign, a)),
+                Code::Powi => {
+                    for ins in block {
+                        let a = w[ins.a as usize];
+                        w[ins.dst as usize] = a.map(|a| a.powi(ins.b as i32));
+                    }
+                }
+                // Two roundings, as the unfused f64 code (no hardware FMA).
+                Code::MulAdd => ternary!(block, |a, b, c| a * b + c),
+                Code::MulSub => ternary!(block, |a, b, c| a * b - c),
+                Code::SubMul => ternary!(block, |a, b, c| c - a * b),
+            }
         }
     }
 }

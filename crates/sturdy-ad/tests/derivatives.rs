@@ -288,23 +288,47 @@ fn nan_and_infinity_propagate_as_in_f64() {
     assert!(y[1].is_nan() && y[3].is_nan());
 }
 
+/// `eval_many` runs the points in lanes of `LANES`; each point's outputs must be `eval`'s to
+/// the bit, for every number of points (whole batches and a tail), for the value, Jacobian and
+/// Hessian tapes, with parameters shared by all points or one vector per point.
+fn assert_many_is_one_at_a_time(tape: &sturdy_ad::Tape, pts: &[Vec<f64>], per_point: &[Vec<f64>]) {
+    let no = tape.n_outputs();
+    let mut ws = tape.workspace();
+    for count in 0..=pts.len() {
+        let xs: Vec<f64> = pts[..count].concat();
+        let shared = per_point.len() == 1;
+        let ps: Vec<f64> = if shared {
+            per_point[0].clone()
+        } else {
+            per_point[..count].concat()
+        };
+        let mut many = vec![0.0; count * no];
+        tape.eval_many(&mut ws, &xs, &ps, &mut many);
+        for (k, x) in pts[..count].iter().enumerate() {
+            let p = if shared { &per_point[0] } else { &per_point[k] };
+            let mut one = vec![0.0; no];
+            tape.eval(&mut ws, x, p, &mut one);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&many[k * no..(k + 1) * no]),
+                bits(&one),
+                "{count} points, point {k}"
+            );
+        }
+    }
+}
+
 #[test]
 fn evaluation_at_many_points_equals_one_at_a_time() {
     let model = planar_biped();
     let n = residual_inputs(&model);
     let f = Function::trace(n, 0, |x, _| inverse_dynamics_residual(&model, x));
-    let jac = f.jacobian();
-    let pts = points(n, 6, 9, 1.0);
-    let xs: Vec<f64> = pts.concat();
-    let nnz = jac.pattern.len();
-    let mut many = vec![0.0; 6 * nnz];
-    let mut ws = jac.tape.workspace();
-    jac.tape.eval_many(&mut ws, &xs, &[], &mut many);
-    for (k, x) in pts.iter().enumerate() {
-        let mut one = vec![0.0; nnz];
-        jac.tape.eval(&mut ws, x, &[], &mut one);
-        assert_eq!(&many[k * nnz..(k + 1) * nnz], &one[..]);
-    }
+    let pts = points(n, 2 * sturdy_ad::LANES + 3, 9, 1.0);
+    assert_many_is_one_at_a_time(&f.tape(), &pts, &[vec![]]);
+    assert_many_is_one_at_a_time(&f.jacobian().tape, &pts, &[vec![]]);
+    // The Hessian's parameters are the multipliers: one vector per point, as at the knots.
+    let weights = points(f.n_outputs(), pts.len(), 10, 1.0);
+    assert_many_is_one_at_a_time(&f.lagrangian_hessian().tape, &pts, &weights);
 }
 
 #[test]
@@ -416,5 +440,8 @@ proptest! {
         for x in points(3, 3, seed + 1, 1.5) {
             check_against_duals(&steps, &x);
         }
+        let pts = points(3, sturdy_ad::LANES + 2, seed + 2, 1.5);
+        assert_many_is_one_at_a_time(&f.tape(), &pts, &[vec![]]);
+        assert_many_is_one_at_a_time(&f.jacobian().tape, &pts, &[vec![]]);
     }
 }
