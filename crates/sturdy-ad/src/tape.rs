@@ -264,11 +264,12 @@ impl Tape {
             let [a, b, c] = p.args.map(|x| slot[x as usize]);
             // Operands that die here give their slots back before the result takes one: the
             // instruction reads all of them before it writes.
-            let mut dying: Vec<NodeId> = p.args[..p.nargs].to_vec();
+            let mut dying = p.args;
+            let dying = &mut dying[..p.nargs];
             dying.sort_unstable();
-            dying.dedup();
-            for x in dying {
-                if is_op(x) && last_use[x as usize] == pos {
+            for (k, &x) in dying.iter().enumerate() {
+                let repeated = k > 0 && dying[k - 1] == x;
+                if !repeated && is_op(x) && last_use[x as usize] == pos {
                     free.push(slot[x as usize]);
                 }
             }
