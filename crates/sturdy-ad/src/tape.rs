@@ -104,7 +104,7 @@ pub const LANES: usize = 8;
 /// reuse it for every evaluation.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    slots: Vec<f64>,
+    slots: Vec<[f64; 1]>,
     lanes: Vec<[f64; LANES]>,
 }
 
@@ -338,10 +338,10 @@ impl Tape {
 
     /// A workspace for this tape.
     pub fn workspace(&self) -> Workspace {
-        let mut slots = vec![0.0; self.n_slots];
+        let mut slots = vec![[0.0]; self.n_slots];
         let mut lanes = vec![[0.0; LANES]; self.n_slots];
         for &(s, v) in &self.consts {
-            slots[s as usize] = v;
+            slots[s as usize] = [v];
             lanes[s as usize] = [v; LANES];
         }
         Workspace { slots, lanes }
@@ -355,53 +355,14 @@ impl Tape {
         );
         let w = &mut ws.slots[..];
         for &(s, i) in &self.inputs {
-            w[s as usize] = x[i as usize];
+            w[s as usize] = [x[i as usize]];
         }
         for &(s, i) in &self.params {
-            w[s as usize] = p[i as usize];
+            w[s as usize] = [p[i as usize]];
         }
-        macro_rules! run {
-            ($block:expr, |$a:ident, $b:ident| $e:expr) => {
-                for ins in $block {
-                    let $a = w[ins.a as usize];
-                    let $b = ins.b;
-                    w[ins.dst as usize] = $e;
-                }
-            };
-            ($block:expr, |$a:ident, $b:ident, $c:ident| $e:expr) => {
-                for ins in $block {
-                    let ($a, $b, $c) = (w[ins.a as usize], w[ins.b as usize], w[ins.c as usize]);
-                    w[ins.dst as usize] = $e;
-                }
-            };
-        }
-        for &(code, start, end) in &self.blocks {
-            let block = &self.instrs[start as usize..end as usize];
-            match code {
-                Code::Add => run!(block, |a, b| a + w[b as usize]),
-                Code::Sub => run!(block, |a, b| a - w[b as usize]),
-                Code::Mul => run!(block, |a, b| a * w[b as usize]),
-                Code::Div => run!(block, |a, b| a / w[b as usize]),
-                Code::Atan2 => run!(block, |a, b| a.atan2(w[b as usize])),
-                Code::Neg => run!(block, |a, _b| -a),
-                Code::Sin => run!(block, |a, _b| a.sin()),
-                Code::Cos => run!(block, |a, _b| a.cos()),
-                Code::Tan => run!(block, |a, _b| a.tan()),
-                Code::Sqrt => run!(block, |a, _b| a.sqrt()),
-                Code::Exp => run!(block, |a, _b| a.exp()),
-                Code::Ln => run!(block, |a, _b| a.ln()),
-                Code::Tanh => run!(block, |a, _b| a.tanh()),
-                Code::Abs => run!(block, |a, _b| a.abs()),
-                Code::Sign => run!(block, |a, _b| apply_unary(UnOp::Sign, a)),
-                Code::Powi => run!(block, |a, b| a.powi(b as i32)),
-                // Two roundings, as the unfused f64 code (no hardware FMA).
-                Code::MulAdd => run!(block, |a, b, c| a * b + c),
-                Code::MulSub => run!(block, |a, b, c| a * b - c),
-                Code::SubMul => run!(block, |a, b, c| c - a * b),
-            }
-        }
+        self.run(w);
         for (o, &s) in out.iter_mut().zip(&self.outputs) {
-            *o = w[s as usize];
+            *o = w[s as usize][0];
         }
     }
 
@@ -478,8 +439,13 @@ impl Tape {
                 w[s as usize][l] = p[i as usize];
             }
         }
-        // Each macro reads its operands' lanes before it writes the destination's (which may
-        // be one of them), as `eval` does.
+        self.run(w);
+    }
+
+    /// The instructions, each on the `L` values of its slots (one point per lane: `eval` runs
+    /// one, `eval_many` [`LANES`]). Each instruction reads its operands' lanes before it writes
+    /// the destination's, which may be one of them.
+    fn run<const L: usize>(&self, w: &mut [[f64; L]]) {
         macro_rules! unary {
             ($block:expr, |$a:ident| $e:expr) => {
                 for ins in $block {
