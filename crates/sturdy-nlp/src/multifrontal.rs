@@ -157,20 +157,9 @@ pub(crate) struct Multifrontal {
     /// rows of them.
     x: Vec<f64>,
     local_rhs: Vec<f64>,
-    /// Per parallel worker, its copy of the right-hand sides and its front's rows of them
+    /// Per parallel worker, its copy of the right-hand sides and one front's rows of them
     /// (the backward solve of its subtrees).
     solve_scratch: Vec<SolveScratch>,
-    /// Per supernode of a parallel worker, the positions in its front of the rows that the
-    /// top pivots (`border[border_ptr[s]..border_ptr[s + 1]]`), from the last factorisation.
-    border_ptr: Vec<usize>,
-    border: Vec<usize>,
-    /// Scratch: the worker that pivots each row, and the factor entries of each parallel
-    /// worker's fronts.
-    pivoted_by: Vec<usize>,
-    worker_entries: Vec<usize>,
-    /// Whether the forward solve runs the parallel workers' subtrees at the same time (see
-    /// [`Multifrontal::find_border`]).
-    parallel_forward: bool,
     /// Rows of the largest front of the last factorisation (the solve's scratch size).
     max_front: usize,
     /// Pivots delayed in the last factorisation (a measure of the pivoting it needed).
@@ -325,11 +314,6 @@ impl Multifrontal {
             x: vec![0.0; n],
             local_rhs: Vec::new(),
             solve_scratch: Vec::new(),
-            border_ptr: Vec::new(),
-            border: Vec::new(),
-            pivoted_by: Vec::new(),
-            worker_entries: Vec::new(),
-            parallel_forward: false,
             max_front: 0,
             delayed_pivots: 0,
             tiny_pivots: 0,
@@ -471,54 +455,7 @@ impl Multifrontal {
             *f = self.workers[self.tree.owner[s]].fronts[s];
         }
         self.max_front = self.fronts.iter().map(|f| f.m).max().unwrap_or(0);
-        if nw > 0 {
-            self.find_border();
-        }
         self.inertia()
-    }
-
-    /// Finds, for the solve, the rows of each parallel worker's fronts that the top pivots
-    /// (delayed pivots move rows, so per factorisation), and whether the forward solve is
-    /// to run the subtrees in parallel.
-    fn find_border(&mut self) {
-        let top = self.tree.schedule.parallel.len();
-        self.pivoted_by.resize(self.tree.n, top);
-        for f in &self.fronts {
-            let w = &self.workers[f.worker];
-            for &r in &w.rows[f.rows_start..f.rows_start + f.npiv] {
-                self.pivoted_by[r] = f.worker;
-            }
-        }
-        self.border.clear();
-        self.border_ptr.clear();
-        self.border_ptr.push(0);
-        for f in &self.fronts {
-            if f.worker != top {
-                let rows = &self.workers[f.worker].rows[f.rows_start..f.rows_start + f.m];
-                for (i, &r) in rows.iter().enumerate().skip(f.npiv) {
-                    debug_assert!(self.pivoted_by[r] == top || self.pivoted_by[r] == f.worker);
-                    if self.pivoted_by[r] == top {
-                        self.border.push(i);
-                    }
-                }
-            }
-            self.border_ptr.push(self.border.len());
-        }
-        // Whether the forward solve gains from its subtrees in parallel: that saves the
-        // entries of all workers' subtrees but the largest's, and costs the border's entries
-        // read again, scattered (counted twice), and a fork (about 10 µs, some 10 000 entries).
-        self.worker_entries.clear();
-        self.worker_entries.resize(top, 0);
-        let mut border_entries = 0;
-        for (s, f) in self.fronts.iter().enumerate() {
-            if f.worker < top {
-                self.worker_entries[f.worker] += f.npiv * f.m - f.npiv * (f.npiv + 1) / 2;
-                border_entries += f.npiv * (self.border_ptr[s + 1] - self.border_ptr[s]);
-            }
-        }
-        let total: usize = self.worker_entries.iter().sum();
-        let largest = self.worker_entries.iter().copied().max().unwrap_or(0);
-        self.parallel_forward = 2 * border_entries + FORK_ENTRIES < total - largest;
     }
 
     /// Ruiz's symmetric equilibration, three sweeps: `S ← S / sqrt(max |row of S K S|)`.
@@ -1170,10 +1107,6 @@ fn subtract_products<const N: usize>(x: &mut [f64], ls: [&[f64]; N], ws: [f64; N
 /// running off to infinity).
 const TINY_PIVOT: f64 = 1e-15;
 
-/// A fork of the solve's parallel sections, in factor entries of the forward solve (10 µs at
-/// about 1 ns an entry: `parallel::both` measured 9-11 µs a call on this project's VM).
-const FORK_ENTRIES: usize = 10_000;
-
 impl Multifrontal {
     /// Inertia of `D`: a 1x1 block by its sign, a 2x2 block by its determinant's sign (both
     /// of the trace's sign when positive, one of each when negative); and the tiny pivots.
@@ -1250,23 +1183,14 @@ impl Multifrontal {
         // Each front's rows are gathered into a dense block, solved with its dense columns
         // (contiguous inner loops), and scattered back.
         self.local_rhs.resize(self.max_front * K, 0.0);
-        let parallel = !self.tree.schedule.parallel.is_empty() && parallel::available();
-        if parallel {
-            let (nw, max_front) = (self.tree.schedule.parallel.len(), self.max_front);
-            self.solve_scratch.resize_with(nw, Default::default);
-            for sc in &mut self.solve_scratch {
-                sc.local.resize(max_front * K, 0.0);
-            }
+        // Forward on this thread: running the subtrees in parallel here too needs the top's
+        // rows that they update replayed in the one-thread order, which costs about what it
+        // saves (docs/solver.md).
+        for f in &self.fronts {
+            let w = &self.workers[f.worker];
+            forward_front::<K>(f, w, &mut self.x, &mut self.local_rhs);
         }
-        if parallel && self.parallel_forward {
-            self.forward_in_parallel::<K>();
-        } else {
-            for f in &self.fronts {
-                let w = &self.workers[f.worker];
-                forward_front::<K>(f, w, &mut self.x, &mut self.local_rhs, None);
-            }
-        }
-        if parallel {
+        if !self.tree.schedule.parallel.is_empty() && parallel::available() {
             self.backward_in_parallel::<K>();
         } else {
             for f in self.fronts.iter().rev() {
@@ -1282,52 +1206,23 @@ impl Multifrontal {
         }
     }
 
-    /// The forward solve with the parallel workers' subtrees at the same time, each worker on
-    /// its own copy of `x`. A subtree's pivot rows get updates from its own fronts only, so
-    /// they come out as on one thread. Its updates of the rows the top pivots are replayed
-    /// afterwards, with the top's fronts, in the postorder one thread takes (the same
-    /// products in the same order per row), from the multipliers each worker kept.
-    fn forward_in_parallel<const K: usize>(&mut self) {
-        let (schedule, fronts, workers) = (&self.tree.schedule, &self.fronts, &self.workers);
-        let shared = &self.x[..];
-        parallel::for_each(&mut self.solve_scratch, |id, sc| {
-            sc.x.clear();
-            sc.x.extend_from_slice(shared);
-            sc.multipliers.resize(shared.len(), 0.0);
-            for &s in &schedule.parallel[id] {
-                let f = &fronts[s];
-                let kept = Some(&mut sc.multipliers[..]);
-                forward_front::<K>(f, &workers[f.worker], &mut sc.x, &mut sc.local, kept);
-            }
-        });
-        let scratch = &self.solve_scratch;
-        copy_pivot_rows::<K>(scratch, schedule, fronts, workers, &mut self.x);
-        let top = schedule.parallel.len();
-        for (s, f) in fronts.iter().enumerate() {
-            let w = &workers[f.worker];
-            let border = &self.border[self.border_ptr[s]..self.border_ptr[s + 1]];
-            if f.worker == top {
-                forward_front::<K>(f, w, &mut self.x, &mut self.local_rhs, None);
-            } else if !border.is_empty() {
-                let multipliers = &scratch[f.worker].multipliers;
-                replay_border::<K>(f, w, border, multipliers, &mut self.x);
-            }
-        }
-    }
-
     /// The backward solve, the top first, then the parallel workers' subtrees at the same
     /// time, each on its own copy of `x` (a front writes only its pivots' rows and reads
     /// only its ancestors'), whose pivot rows are then copied back.
     fn backward_in_parallel<const K: usize>(&mut self) {
         let (schedule, fronts, workers) = (&self.tree.schedule, &self.fronts, &self.workers);
+        self.solve_scratch
+            .resize_with(schedule.parallel.len(), Default::default);
         for &s in schedule.top.iter().rev() {
             let f = &fronts[s];
             backward_front::<K>(f, &workers[f.worker], &mut self.x, &mut self.local_rhs);
         }
         let shared = &self.x[..];
+        let local_len = self.local_rhs.len();
         parallel::for_each(&mut self.solve_scratch, |id, sc| {
             sc.x.clear();
             sc.x.extend_from_slice(shared);
+            sc.local.resize(local_len, 0.0);
             for &s in schedule.parallel[id].iter().rev() {
                 let f = &fronts[s];
                 backward_front::<K>(f, &workers[f.worker], &mut sc.x, &mut sc.local);
@@ -1337,25 +1232,18 @@ impl Multifrontal {
     }
 }
 
-/// A parallel worker's scratch for the solve: its copy of the right-hand sides, the
-/// multipliers of its fronts' pivots (`y` before `D`, per pivot row), and one front's rows.
+/// A parallel worker's scratch for the backward solve: its copy of the right-hand sides and
+/// one front's rows of them.
 #[derive(Default)]
 struct SolveScratch {
     x: Vec<f64>,
-    multipliers: Vec<f64>,
     local: Vec<f64>,
 }
 
 /// The forward solve of one front, in place on `x` (interleaved, `K` right-hand sides):
 /// `L y = b` on its rows, then, its pivots being final (no later front touches a pivot row),
-/// `D z = y` on them. With `kept`, each pivot's `y` (before `D`) is kept at its row.
-fn forward_front<const K: usize>(
-    f: &FrontFactor,
-    w: &Worker,
-    x: &mut [f64],
-    local: &mut [f64],
-    kept: Option<&mut [f64]>,
-) {
+/// `D z = y` on them.
+fn forward_front<const K: usize>(f: &FrontFactor, w: &Worker, x: &mut [f64], local: &mut [f64]) {
     let rows = &w.rows[f.rows_start..f.rows_start + f.m];
     let local = &mut local[..f.m * K];
     for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
@@ -1373,11 +1261,6 @@ fn forward_front<const K: usize>(
             for (xr, &y) in xi.iter_mut().zip(&yj) {
                 *xr -= li * y;
             }
-        }
-    }
-    if let Some(kept) = kept {
-        for (&r, y) in rows[..f.npiv].iter().zip(local.chunks_exact(K)) {
-            kept[K * r..K * r + K].copy_from_slice(y);
         }
     }
     let mut j = 0;
@@ -1402,34 +1285,6 @@ fn forward_front<const K: usize>(
     }
     for (&r, v) in rows.iter().zip(local.chunks_exact(K)) {
         x[K * r..K * r + K].copy_from_slice(v);
-    }
-}
-
-/// A subtree front's forward updates of the rows the top pivots (`positions` in the front,
-/// all after its pivots), applied to `x` from the kept multipliers: for each such row, the
-/// products [`forward_front`] subtracts, in its order.
-fn replay_border<const K: usize>(
-    f: &FrontFactor,
-    w: &Worker,
-    positions: &[usize],
-    multipliers: &[f64],
-    x: &mut [f64],
-) {
-    let rows = &w.rows[f.rows_start..f.rows_start + f.m];
-    for (j, &pivot) in rows[..f.npiv].iter().enumerate() {
-        let mut yj = [0.0f64; K];
-        yj.copy_from_slice(&multipliers[K * pivot..K * pivot + K]);
-        if yj.iter().all(|&y| y == 0.0) {
-            continue;
-        }
-        let start = f.l_start + column_offset(f.m, j);
-        for &i in positions {
-            let li = w.l[start + i - j - 1];
-            let r = rows[i];
-            for (xr, &y) in x[K * r..K * r + K].iter_mut().zip(&yj) {
-                *xr -= li * y;
-            }
-        }
     }
 }
 
@@ -1909,11 +1764,10 @@ mod tests {
     }
 
     /// The factor and the solves are the same, to the bit, whatever the number of parallel
-    /// workers: each front's arithmetic does not depend on who factors it or solves with it,
-    /// and the parallel forward solve's replay of the top's rows keeps each row's order of
-    /// products (both forward solves are run, whichever the cost rule would pick). (200
-    /// patterns and up to 6 workers: with 20 and up to 3, a replay in the wrong order went
-    /// unnoticed in session 14.) The values make the
+    /// workers: each front's arithmetic does not depend on who factors it or solves with it
+    /// (200 patterns and up to 6 workers: with 20 and up to 3, a parallel forward solve of
+    /// session 14 that replayed the subtrees' updates of the top's rows in the wrong order
+    /// went unnoticed). The values make the
     /// primal block indefinite, so that pivots are delayed, also across workers' subtrees.
     /// Nor does the factor depend on how many eliminated pivots wait to update their panel
     /// together (0, each at once, is the reference).
@@ -1944,13 +1798,11 @@ mod tests {
                 .collect();
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut mf = Multifrontal::analyze(n, &ptr, &rows, Some(nx), &given, 0.1).unwrap();
-            let mut run = |workers: usize, pending: usize, forward_in_parallel: bool| {
+            let mut run = |workers: usize, pending: usize| {
                 mf.set_workers(workers, 0.0, 0);
                 mf.set_pending_pivots(pending);
                 let parallel = !mf.tree.schedule.parallel.is_empty();
                 let inertia = mf.factorize(&values);
-                // Both forward solves, whichever the cost rule picked.
-                mf.parallel_forward = forward_in_parallel;
                 let mut x = rhs.clone();
                 // And two right-hand sides in one pass, the second the first's reverse.
                 let (mut x1, mut x2) = (rhs.clone(), rhs.iter().rev().copied().collect::<Vec<_>>());
@@ -1962,20 +1814,17 @@ mod tests {
                 (parallel, inertia, mf.delayed_pivots(), bits)
             };
             // One thread, each pivot updating its panel at once: the reference.
-            let (_, inertia, delayed, x) = run(0, 0, false);
-            for (workers, pending, forward_in_parallel) in [
-                (0, 1, false),
-                (0, 2, false),
-                (0, PENDING_PIVOTS, false),
-                (2, 0, false),
-                (2, 0, true),
-                (3, 3, true),
-                (4, PENDING_PIVOTS, false),
-                (4, PENDING_PIVOTS, true),
-                (6, PENDING_PIVOTS, true),
+            let (_, inertia, delayed, x) = run(0, 0);
+            for (workers, pending) in [
+                (0, 1),
+                (0, 2),
+                (0, PENDING_PIVOTS),
+                (2, 0),
+                (3, 3),
+                (4, PENDING_PIVOTS),
+                (6, PENDING_PIVOTS),
             ] {
-                let (parallel, p_inertia, p_delayed, p_x) =
-                    run(workers, pending, forward_in_parallel);
+                let (parallel, p_inertia, p_delayed, p_x) = run(workers, pending);
                 parallel_runs += usize::from(parallel);
                 assert_eq!(p_inertia.zero == 0, inertia.zero == 0, "seed {seed}");
                 if inertia.zero == 0 {
@@ -1987,8 +1836,8 @@ mod tests {
         }
         // The patterns have independent subtrees: most runs were parallel ones.
         assert!(
-            parallel_runs >= 900,
-            "only {parallel_runs} of 1200 parallel runs were parallel"
+            parallel_runs >= 600,
+            "only {parallel_runs} of 800 parallel runs were parallel"
         );
     }
 
