@@ -4,7 +4,7 @@
 //! between sections, because these sections come every millisecond or so and a sleeping
 //! thread is slow to start.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// Counts parallel sections that started: a change ends the waits of
@@ -29,9 +29,14 @@ pub fn both(parallel: bool, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
         return;
     }
     stop_waiting();
+    let left = AtomicUsize::new(1);
     rayon::in_place_scope(|scope| {
-        scope.spawn(|_| b());
+        scope.spawn(|_| {
+            b();
+            left.fetch_sub(1, Ordering::Release);
+        });
         a();
+        spin_until_done(&left);
     });
     keep_a_pool_thread_awake();
 }
@@ -43,15 +48,39 @@ pub(crate) fn for_each<T: Send>(items: &mut [T], task: impl Fn(usize, &mut T) + 
         return;
     };
     stop_waiting();
-    let task = &task;
+    let (task, left) = (&task, &AtomicUsize::new(rest.len()));
     rayon::in_place_scope(|scope| {
         for (i, item) in rest.iter_mut().enumerate() {
-            scope.spawn(move |_| task(i + 1, item));
+            scope.spawn(move |_| {
+                task(i + 1, item);
+                left.fetch_sub(1, Ordering::Release);
+            });
         }
         task(0, first);
+        spin_until_done(left);
     });
     keep_a_pool_thread_awake();
 }
+
+/// Waits, spinning, for the pool's share of a parallel section (`left` of its jobs still
+/// running), for up to [`SPIN`]; the scope's own wait follows. That wait blocks the thread,
+/// and waking it took about 8-10 µs on this project's VM, against 2 µs for the whole section
+/// when the pool's share ends first (measured with empty and 30 µs shares). Not from inside
+/// the pool, where the scope's wait runs the section's jobs itself if no other thread takes
+/// them (a parallel sweep keeps every thread busy).
+fn spin_until_done(left: &AtomicUsize) {
+    if rayon::current_thread_index().is_some() {
+        return;
+    }
+    let since = Instant::now();
+    while left.load(Ordering::Acquire) > 0 && since.elapsed() < SPIN {
+        std::hint::spin_loop();
+    }
+}
+
+/// How long [`spin_until_done`] spins at most: several times a section's usual imbalance,
+/// short against a sleeping thread's start (about a millisecond).
+const SPIN: Duration = Duration::from_micros(200);
 
 /// Ends the wait of the pool thread kept awake (call right before handing the pool work).
 fn stop_waiting() {
