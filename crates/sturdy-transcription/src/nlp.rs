@@ -564,8 +564,9 @@ struct Plan {
     parallel: bool,
 }
 
-/// Two halves of about equal work (by the tapes' lengths), the set at the middle split
-/// between its knots: `first` writes the output before `split`, `second` the rest.
+/// Two halves of about equal work (by the tapes' lengths plus a knot's overhead), the set at
+/// the middle split between its knots: `first` writes the output before `split`, `second`
+/// the rest.
 struct Halves {
     first: Vec<Segment>,
     second: Vec<Segment>,
@@ -575,6 +576,15 @@ struct Halves {
 /// Below this many tape instructions an evaluation stays on one thread (a fork costs some
 /// microseconds; an instruction about a nanosecond).
 const MIN_PARALLEL_INSTRUCTIONS: usize = 50_000;
+
+/// A knot's evaluation beyond its tape, in tape instructions: gathering its inputs and
+/// parameters and scattering its outputs took 0.09-0.2 µs a knot on the walking task (a
+/// knot of a two-instruction Jacobian tape about as long as one of a 150-instruction tape),
+/// against 0.5-1 ns an instruction. Split by instructions alone, the halves put the many
+/// small contact tapes in the second half, which took 2.2-3.5 times the first (walk and
+/// stand, run one after the other on one thread); with this, the first half takes 0.9-1.2
+/// times the second (the pool's half starts a little later).
+const KNOT_OVERHEAD: usize = 300;
 
 impl Plan {
     fn new(tr: &Transcription, evals: &[SetEval], cost_evals: &[SetEval], kind: TapeKind) -> Plan {
@@ -615,7 +625,7 @@ impl Plan {
                     out,
                 },
                 width,
-                cost.max(1),
+                cost + KNOT_OVERHEAD,
             ));
         }
         sets.sort_by_key(|(seg, _, _)| seg.out);
