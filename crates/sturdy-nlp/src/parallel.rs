@@ -1,8 +1,8 @@
 //! Fork-join on rayon's pool for the solver's short parallel sections (a factorisation's
-//! subtrees, and the evaluations of a problem that splits them, such as sturdy's
-//! transcription): the calling thread takes a share itself, and a pool thread is kept awake
-//! between sections, because these sections come every millisecond or so and a sleeping
-//! thread is slow to start.
+//! subtrees and a backward solve's, and the evaluations of a problem that splits them, such
+//! as sturdy's transcription): the calling thread takes a share itself and then spins, briefly,
+//! for the pool's; a pool thread is kept awake between sections. These sections come every
+//! few hundred microseconds, and a sleeping thread is slow to start or to wake.
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
