@@ -573,8 +573,9 @@ struct Halves {
     split: usize,
 }
 
-/// Below this many tape instructions an evaluation stays on one thread (a fork costs some
-/// microseconds; an instruction about a nanosecond).
+/// Below this much work, in tape instructions (each knot's [`KNOT_OVERHEAD`] included), an
+/// evaluation stays on one thread (a fork costs some microseconds; an instruction about a
+/// nanosecond).
 const MIN_PARALLEL_INSTRUCTIONS: usize = 50_000;
 
 /// A knot's evaluation beyond its tape, in tape instructions: gathering its inputs and
