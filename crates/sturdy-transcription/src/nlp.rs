@@ -579,12 +579,12 @@ struct Halves {
 const MIN_PARALLEL_INSTRUCTIONS: usize = 50_000;
 
 /// A knot's evaluation beyond its tape, in tape instructions: gathering its inputs and
-/// parameters and scattering its outputs took 0.09-0.2 µs a knot on the walking task (a
-/// knot of a two-instruction Jacobian tape about as long as one of a 150-instruction tape),
-/// against 0.5-1 ns an instruction. Split by instructions alone, the halves put the many
-/// small contact tapes in the second half, which took 2.2-3.5 times the first (walk and
-/// stand, run one after the other on one thread); with this, the first half takes 0.9-1.2
-/// times the second (the pool's half starts a little later).
+/// parameters and scattering its outputs took about 0.1 µs a knot on the walking task (a
+/// knot of a two-instruction Jacobian tape took 0.097 µs, of a 50-instruction one 0.12-0.23
+/// µs, of the 1941-instruction dynamics tape 1.09 µs). Split by instructions alone, the
+/// halves put the many small contact tapes in the second half, which took 2.2-3.5 times the
+/// first (walk and stand, run one after the other on one thread); with this, the first half
+/// takes 1.0-1.4 times the second (the pool's half starts a little later).
 const KNOT_OVERHEAD: usize = 300;
 
 impl Plan {
