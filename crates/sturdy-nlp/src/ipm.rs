@@ -620,13 +620,17 @@ pub(crate) fn solve_inner(
     let mut delta_w_last = 0.0f64;
     // δ_w of the step that led to this iterate (the log's lg(rg); 0: none).
     let mut delta_w_shown = 0.0f64;
-    // Once a factorisation needed δ_c > 0, the constraint Jacobian is taken as rank-deficient
-    // and every later iteration starts with δ_c (IPOPT's `perturb_always_cd`, switched on by
-    // the first need). Without a null-pivot test a dependent row's pivot is rounding noise:
-    // its sign can make the inertia look right for a matrix that is numerically singular, and
-    // the step from it is garbage; δ_c = 1e-8 μ^¼ costs nothing measurable where it is not
-    // needed.
-    let mut jac_degenerate = false;
+    // Whether the constraint Jacobian is taken as rank-deficient, so that every iteration starts
+    // with δ_c (IPOPT's structural-degeneracy test, `degen_iters_max`): decided by the first
+    // iteration's factorisation, or by δ_c needed in [`DEGENERATE_ITERATIONS`] iterations in a
+    // row. Without a null-pivot test a dependent row's pivot is rounding noise: its sign can
+    // make the inertia look right for a matrix that is numerically singular, and the step from
+    // it is garbage; δ_c = 1e-8 μ^¼ costs nothing measurable where it is not needed. Until
+    // then δ_c is added only in the iterations that need it: taking a single need later on as
+    // rank-deficiency for good made the robust standing stage's path a matter of rounding
+    // (11-21 iterations, median 14, over tiny changes of its start, where IPOPT's median is
+    // 12; docs/solver.md, "Inertia correction").
+    let mut degeneracy = Degeneracy::Undetermined;
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.
     let mut soft_iters = 0usize;
@@ -934,7 +938,11 @@ pub(crate) fn solve_inner(
         let mut correction = InertiaCorrection {
             wanted,
             delta_w: 0.0,
-            delta_c: if jac_degenerate { delta_c_bar } else { 0.0 },
+            delta_c: if degeneracy == Degeneracy::Degenerate {
+                delta_c_bar
+            } else {
+                0.0
+            },
             delta_c_bar,
             delta_w_last,
             factorizations: 0,
@@ -1101,10 +1109,11 @@ pub(crate) fn solve_inner(
                 log::trace!("KKT solve after the curvature test: residual {residual:.2e}");
             }
         }
-        // The correction's outcome: δ_c once needed stays on, δ_w is remembered for the next
-        // iteration's first trial and shown in the log.
-        if correction.delta_c > 0.0 && !jac_degenerate {
-            jac_degenerate = true;
+        // The correction's outcome: whether δ_c stays on from now on (`Degeneracy`), δ_w
+        // remembered for the next iteration's first trial and shown in the log.
+        let before = degeneracy;
+        degeneracy = degeneracy.after(correction.delta_c > 0.0);
+        if degeneracy == Degeneracy::Degenerate && before != Degeneracy::Degenerate {
             log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
         }
         if correction.delta_w > 0.0 {
@@ -1542,6 +1551,38 @@ pub(crate) fn solve_inner(
     }
 }
 
+/// Iterations in a row that need δ_c before the constraint Jacobian is taken as rank-deficient
+/// (IPOPT's `degen_iters_max`).
+const DEGENERATE_ITERATIONS: usize = 3;
+
+/// What the inertia corrections have shown of the constraint Jacobian's rank (IPOPT's
+/// `jac_degenerate`, see `solve_inner`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Degeneracy {
+    /// Before the first iteration.
+    Undetermined,
+    /// Of full rank as far as seen; the count of the last iterations in a row that needed δ_c.
+    Regular(usize),
+    /// Rank-deficient: every iteration starts with δ_c.
+    Degenerate,
+}
+
+impl Degeneracy {
+    /// The state after an iteration whose factorisation did (`needed_delta_c`) or did not need
+    /// δ_c.
+    fn after(self, needed_delta_c: bool) -> Degeneracy {
+        match (self, needed_delta_c) {
+            (Degeneracy::Degenerate, _) => Degeneracy::Degenerate,
+            (Degeneracy::Undetermined, true) => Degeneracy::Degenerate,
+            (Degeneracy::Regular(n), true) if n + 1 >= DEGENERATE_ITERATIONS => {
+                Degeneracy::Degenerate
+            }
+            (Degeneracy::Regular(n), true) => Degeneracy::Regular(n + 1),
+            (_, false) => Degeneracy::Regular(0),
+        }
+    }
+}
+
 /// Algorithm IC (Sec 3.1): factorisations with growing δ_w (and δ_c where the matrix is
 /// singular) until the inertia is right.
 struct InertiaCorrection {
@@ -1752,5 +1793,35 @@ fn least_squares_multipliers(
         if norm_inf(&rhs[nw..]) <= options.constr_mult_init_max {
             y.copy_from_slice(&rhs[nw..]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first iteration decides at once; later, only `DEGENERATE_ITERATIONS` needs in a row
+    /// make the Jacobian rank-deficient, and an iteration without δ_c restarts the count.
+    #[test]
+    fn degeneracy_needs_the_first_iteration_or_several_in_a_row() {
+        let run = |needs: &[bool]| {
+            needs
+                .iter()
+                .fold(Degeneracy::Undetermined, |d, &n| d.after(n))
+        };
+        assert_eq!(run(&[true]), Degeneracy::Degenerate);
+        assert_eq!(run(&[true, false]), Degeneracy::Degenerate);
+        assert_eq!(run(&[false]), Degeneracy::Regular(0));
+        assert_eq!(run(&[false, true]), Degeneracy::Regular(1));
+        assert_eq!(
+            run(&[false, true, true, false, true]),
+            Degeneracy::Regular(1)
+        );
+        let in_a_row = [vec![false], vec![true; DEGENERATE_ITERATIONS]].concat();
+        assert_eq!(run(&in_a_row), Degeneracy::Degenerate);
+        assert_eq!(
+            run(&in_a_row[..DEGENERATE_ITERATIONS]),
+            Degeneracy::Regular(DEGENERATE_ITERATIONS - 1)
+        );
     }
 }
