@@ -1307,31 +1307,80 @@ fn copy_pivot_rows<const K: usize>(
     }
 }
 
+/// Pivot columns that [`backward_front`] takes together: four sums, one vector register.
+const BACKWARD_BLOCK: usize = 4;
+
 /// The backward solve `Lᵀ x = z` of one front, in place on `x` (interleaved, `K` right-hand
-/// sides): its rows gathered into `local`, each pivot column's dot product with the rows below
-/// it, last column first, and its pivots' rows scattered back.
+/// sides): its rows gathered into `local`, then its pivot columns in blocks of
+/// [`BACKWARD_BLOCK`], last block first, and its pivots' rows scattered back. In a block, the
+/// columns' dot products with the rows below the block (solved by then) run side by side
+/// ([`dots_below`]), then the block's own triangle is solved column by column. Column by
+/// column throughout, each sum would wait for the one before it (the next column starts with
+/// the row just solved), and the solve would run at one addition per floating-point latency.
 fn backward_front<const K: usize>(f: &FrontFactor, w: &Worker, x: &mut [f64], local: &mut [f64]) {
     let rows = &w.rows[f.rows_start..f.rows_start + f.m];
     let local = &mut local[..f.m * K];
     for (l, &r) in local.chunks_exact_mut(K).zip(rows) {
         l.copy_from_slice(&x[K * r..K * r + K]);
     }
-    for j in (0..f.npiv).rev() {
+    let column = |j: usize| {
         let start = f.l_start + column_offset(f.m, j);
-        let l = &w.l[start..start + f.m - j - 1];
-        let mut sum = [0.0f64; K];
-        for (&li, xi) in l.iter().zip(local[K * (j + 1)..].chunks_exact(K)) {
-            for (s, &xr) in sum.iter_mut().zip(xi) {
-                *s += li * xr;
+        &w.l[start..start + f.m - j - 1]
+    };
+    let mut end = f.npiv;
+    while end > 0 {
+        let begin = end.saturating_sub(BACKWARD_BLOCK);
+        // Column j holds rows j + 1..m; those below the block start at row `end`.
+        let below = |j: usize| &column(j)[end - j - 1..];
+        let x_below = &local[K * end..];
+        let mut sums = [[0.0f64; K]; BACKWARD_BLOCK];
+        match end - begin {
+            4 => sums = dots_below::<4, K>(std::array::from_fn(|c| below(begin + c)), x_below),
+            3 => {
+                let d = dots_below::<3, K>(std::array::from_fn(|c| below(begin + c)), x_below);
+                sums[..3].copy_from_slice(&d);
+            }
+            2 => {
+                let d = dots_below::<2, K>(std::array::from_fn(|c| below(begin + c)), x_below);
+                sums[..2].copy_from_slice(&d);
+            }
+            _ => sums[0] = dots_below::<1, K>([below(begin)], x_below)[0],
+        }
+        for j in (begin..end).rev() {
+            let sum = &mut sums[j - begin];
+            let l = &column(j)[..end - j - 1];
+            for (&li, xi) in l.iter().zip(local[K * (j + 1)..K * end].chunks_exact(K)) {
+                for (s, &xr) in sum.iter_mut().zip(xi) {
+                    *s += li * xr;
+                }
+            }
+            for (y, s) in local[K * j..K * j + K].iter_mut().zip(*sum) {
+                *y -= s;
             }
         }
-        for (y, s) in local[K * j..K * j + K].iter_mut().zip(sum) {
-            *y -= s;
-        }
+        end = begin;
     }
     for (&r, v) in rows[..f.npiv].iter().zip(local.chunks_exact(K)) {
         x[K * r..K * r + K].copy_from_slice(v);
     }
+}
+
+/// `C` dot products of equal-length columns with the same rows of `x` (interleaved, `K`
+/// right-hand sides), each summed in row order, side by side.
+#[inline(always)]
+fn dots_below<const C: usize, const K: usize>(cols: [&[f64]; C], x: &[f64]) -> [[f64; K]; C] {
+    let mut sums = [[0.0f64; K]; C];
+    let len = cols[0].len();
+    let cols: [&[f64]; C] = std::array::from_fn(|c| &cols[c][..len]);
+    for (i, xi) in x[..len * K].chunks_exact(K).enumerate() {
+        for (sum, col) in sums.iter_mut().zip(&cols) {
+            let li = col[i];
+            for (s, &xr) in sum.iter_mut().zip(xi) {
+                *s += li * xr;
+            }
+        }
+    }
+    sums
 }
 
 /// Groups `(key, value)` pairs by key (`key < keys`), stably: returns `ptr` and `values` with
