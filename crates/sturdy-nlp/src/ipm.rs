@@ -629,7 +629,7 @@ pub(crate) fn solve_inner(
     // then δ_c is added only in the iterations that need it: taking a single need later on as
     // rank-deficiency for good made the robust standing stage's path a matter of rounding
     // (11-21 iterations, median 14, over tiny changes of its start, where IPOPT's median is
-    // 12; docs/solver.md, "Inertia correction").
+    // 12; docs/solver.md, "When δ_c stays on").
     let mut degeneracy = Degeneracy::Undetermined;
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.

@@ -7,7 +7,7 @@ way. One run shows one draw. This script solves a task COUNT times with the valu
 of its guess (every `"JOINT": VALUE` of the task's `guess`) moved by k * STEP, k = 0..COUNT-1,
 and prints the iterations of every stage per run; with --ipopt it also solves each run's
 exported NLP of one stage (`STURDY_EXPORT_DIR`) with CasADi + IPOPT (casadi_ipopt.py), so that
-both solvers see the same twelve problems.
+both solvers see the same problems.
 
     cargo build --release
     python3 crates/sturdy-transcription/benches/perturbed_starts.py tasks/walk_2m_5steps.ron base_z
