@@ -934,17 +934,7 @@ pub(crate) fn solve_inner(
         };
         // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
         // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
-        // In the tail (μ at its final value, and the last step taken in full at its first
-        // trial: the local regime, where the Newton step is to be trusted) the step is solved
-        // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
-        // Without the second condition, walking re-plans that creep with short steps at the
-        // final μ got the unregularised steps too, and several ran into the iteration limit.
-        // There δ_c only has to keep the factorisation stable, and a smaller one (κ_c = 1/2
-        // instead of IPOPT's 1/4) leaves GMRES fewer directions to recover: stand_shift 14
-        // iterations and 87 passes over the factor instead of 16 and 130.
-        let in_tail = mu <= final_mu && alpha_pr >= 1.0 && ls_count <= 1;
-        let tail_gmres = in_tail && options.tail_gmres_steps > 0;
-        let delta_c_bar = 1e-8 * mu.powf(if tail_gmres { 0.5 } else { 0.25 });
+        let delta_c_bar = 1e-8 * mu.powf(0.25);
         let mut correction = InertiaCorrection {
             wanted,
             delta_w: 0.0,
@@ -981,8 +971,13 @@ pub(crate) fn solve_inner(
         );
         factorizations += correction.factorizations;
         let delta_c = correction.delta_c;
-        // In the tail (see δ_c above) the step is solved towards the matrix without δ_c.
-        let unregularise = delta_c > 0.0 && tail_gmres;
+        // In the tail (μ at its final value, and the last step taken in full at its first
+        // trial: the local regime, where the Newton step is to be trusted) the step is solved
+        // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
+        // Without the second condition, walking re-plans that creep with short steps at the
+        // final μ got the unregularised steps too, and several ran into the iteration limit.
+        let in_tail = mu <= final_mu && alpha_pr >= 1.0 && ls_count <= 1;
+        let unregularise = delta_c > 0.0 && in_tail && options.tail_gmres_steps > 0;
         if unregularise {
             for i in 0..m {
                 tail_regularisation[nw + i] = if row_free[i] { -delta_c } else { 0.0 };
