@@ -1333,18 +1333,15 @@ fn backward_front<const K: usize>(f: &FrontFactor, w: &Worker, x: &mut [f64], lo
         // Column j holds rows j + 1..m; those below the block start at row `end`.
         let below = |j: usize| &column(j)[end - j - 1..];
         let x_below = &local[K * end..];
+        // Each column's sum is in row order whatever the block's width, so the front's first
+        // block, narrower where `npiv` is not a multiple of four, takes its columns one at a time.
         let mut sums = [[0.0f64; K]; BACKWARD_BLOCK];
-        match end - begin {
-            4 => sums = dots_below::<4, K>(std::array::from_fn(|c| below(begin + c)), x_below),
-            3 => {
-                let d = dots_below::<3, K>(std::array::from_fn(|c| below(begin + c)), x_below);
-                sums[..3].copy_from_slice(&d);
+        if end - begin == BACKWARD_BLOCK {
+            sums = dots_below(std::array::from_fn(|c| below(begin + c)), x_below);
+        } else {
+            for (c, sum) in sums[..end - begin].iter_mut().enumerate() {
+                *sum = dots_below::<1, K>([below(begin + c)], x_below)[0];
             }
-            2 => {
-                let d = dots_below::<2, K>(std::array::from_fn(|c| below(begin + c)), x_below);
-                sums[..2].copy_from_slice(&d);
-            }
-            _ => sums[0] = dots_below::<1, K>([below(begin)], x_below)[0],
         }
         for j in (begin..end).rev() {
             let sum = &mut sums[j - begin];
