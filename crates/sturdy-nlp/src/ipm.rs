@@ -599,7 +599,8 @@ pub(crate) fn solve_inner(
         (Ok(fv), Ok(()), Ok(())) => fv,
         _ => return failed(Status::EvaluationError, x0),
     };
-    if warm.is_none() && m > 0 {
+    // `constr_mult_init_max = 0`: no estimate at the start (IPOPT's meaning).
+    if warm.is_none() && m > 0 && options.constr_mult_init_max > 0.0 {
         least_squares_multipliers(
             &nlp,
             &mut kkt,
@@ -610,7 +611,7 @@ pub(crate) fn solve_inner(
             (&z_l, &z_u),
             &mut rhs,
             &mut y,
-            options,
+            (options.constr_mult_init_max, options.max_refinement_steps),
         );
     }
     let theta0 = norm_1(&c);
@@ -631,6 +632,10 @@ pub(crate) fn solve_inner(
     // (11-21 iterations, median 14, over tiny changes of its start, where IPOPT's median is
     // 12; docs/solver.md, "When δ_c stays on").
     let mut degeneracy = Degeneracy::Undetermined;
+    // The tail's steps towards the matrix without δ_c (see δ_c below): after the n-th of them
+    // cut by the line search, the next 2^n full steps are regularised ones.
+    let (mut tail_cuts, mut tail_wait) = (0u32, 0usize);
+    let mut last_unregularised = false;
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.
     let mut soft_iters = 0usize;
@@ -934,7 +939,34 @@ pub(crate) fn solve_inner(
         };
         // δ_c = δ̄_c μ^κ_c regularises the constraint rows of a singular matrix (a rank-deficient
         // Jacobian); δ_w convexifies the Hessian where the inertia shows negative curvature.
-        let delta_c_bar = 1e-8 * mu.powf(0.25);
+        // In the tail (μ at its final value, and the last step taken in full at its first
+        // trial: the local regime, where the Newton step is to be trusted) the step is solved
+        // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
+        // Without the second condition, walking re-plans that creep with short steps at the
+        // final μ got the unregularised steps too, and several ran into the iteration limit.
+        // There δ_c only has to keep the factorisation stable, and a smaller one (κ_c = 1/2
+        // instead of IPOPT's 1/4) leaves GMRES fewer directions to recover (stand_shift: 14
+        // iterations and 84 passes instead of 16 and 130). After the n-th such step cut by the
+        // line search, the next 2^n full steps are IPOPT's regularised ones: without that,
+        // unregularised steps that the line search cuts and regularised ones that it takes in
+        // full alternated at the final μ (the standing task under Hermite-Simpson: 1624
+        // iterations to `Acceptable`; with the back-off 21 to `Optimal`).
+        let full_step = alpha_pr >= 1.0 && ls_count <= 1;
+        if last_unregularised && !full_step {
+            tail_cuts += 1;
+            tail_wait = 1usize << tail_cuts.min(20);
+            log::debug!(
+                "a step towards the matrix without δ_c was cut: the next {tail_wait} full steps regularised"
+            );
+        }
+        let in_tail = mu <= final_mu && full_step && options.tail_gmres_steps > 0;
+        let in_tail = if in_tail && tail_wait > 0 {
+            tail_wait -= 1;
+            false
+        } else {
+            in_tail
+        };
+        let delta_c_bar = 1e-8 * mu.powf(if in_tail { 0.5 } else { 0.25 });
         let mut correction = InertiaCorrection {
             wanted,
             delta_w: 0.0,
@@ -971,13 +1003,9 @@ pub(crate) fn solve_inner(
         );
         factorizations += correction.factorizations;
         let delta_c = correction.delta_c;
-        // In the tail (μ at its final value, and the last step taken in full at its first
-        // trial: the local regime, where the Newton step is to be trusted) the step is solved
-        // towards the matrix without δ_c (docs/solver.md, "Regularisation in the tail").
-        // Without the second condition, walking re-plans that creep with short steps at the
-        // final μ got the unregularised steps too, and several ran into the iteration limit.
-        let in_tail = mu <= final_mu && alpha_pr >= 1.0 && ls_count <= 1;
-        let unregularise = delta_c > 0.0 && in_tail && options.tail_gmres_steps > 0;
+        // In the tail (see δ_c above) the step is solved towards the matrix without δ_c.
+        let unregularise = delta_c > 0.0 && in_tail;
+        last_unregularised = unregularise;
         if unregularise {
             for i in 0..m {
                 tail_regularisation[nw + i] = if row_free[i] { -delta_c } else { 0.0 };
@@ -1426,7 +1454,7 @@ pub(crate) fn solve_inner(
                         break;
                     }
                     // Fresh multipliers: least squares for y (0 where they come out larger
-                    // than `constr_mult_init_max`), bound multipliers within the safeguard.
+                    // than `constr_mult_reset_threshold`), bound multipliers within the safeguard.
                     y.iter_mut().for_each(|v| *v = 0.0);
                     least_squares_multipliers(
                         &nlp,
@@ -1438,7 +1466,10 @@ pub(crate) fn solve_inner(
                         (&z_l, &z_u),
                         &mut rhs,
                         &mut y,
-                        options,
+                        (
+                            options.constr_mult_reset_threshold,
+                            options.max_refinement_steps,
+                        ),
                     );
                     factorizations += 1;
                     for i in 0..nw {
@@ -1748,8 +1779,9 @@ fn hold_fixed_rows(dy: &mut [f64], row_free: &[bool]) {
 }
 
 /// Least-squares constraint multipliers (Sec 3.6): `[[I, Jᵀ], [J, 0]] [d; y] = [-(∇f - z_L +
-/// z_U); 0]`, written to `y` unless larger than `constr_mult_init_max` (then `y` is left as
-/// it is). Used at a cold start and after a restoration phase. Overwrites the KKT values.
+/// z_U); 0]`, written to `y` unless larger than `threshold` (then `y` is left as it is; 0: no
+/// limit). Used at a cold start (`constr_mult_init_max`) and after a restoration phase
+/// (`constr_mult_reset_threshold`). Overwrites the KKT values.
 #[allow(clippy::too_many_arguments)]
 fn least_squares_multipliers(
     nlp: &Nlp<'_>,
@@ -1761,7 +1793,7 @@ fn least_squares_multipliers(
     (z_l, z_u): (&[f64], &[f64]),
     rhs: &mut [f64],
     y: &mut [f64],
-    options: &Options,
+    (threshold, refinements): (f64, usize),
 ) {
     let (nw, nh) = (fixed.len(), nlp.hess_pattern.len());
     kkt_values[..nh].iter_mut().for_each(|v| *v = 0.0);
@@ -1789,8 +1821,11 @@ fn least_squares_multipliers(
             };
         }
         rhs[nw..].iter_mut().for_each(|v| *v = 0.0);
-        kkt.solve(rhs, options.max_refinement_steps);
-        if norm_inf(&rhs[nw..]) <= options.constr_mult_init_max {
+        kkt.solve(rhs, refinements);
+        let size = norm_inf(&rhs[nw..]);
+        let kept = threshold <= 0.0 || size <= threshold;
+        log::trace!("least-squares multipliers: |y| = {size:.3e}, kept: {kept}");
+        if kept {
             y.copy_from_slice(&rhs[nw..]);
         }
     }

@@ -26,8 +26,14 @@ pub struct Options {
     pub bound_frac: f64,
     /// Initial bound multipliers.
     pub bound_mult_init_val: f64,
-    /// Least-squares initial constraint multipliers larger than this are discarded (set to 0).
+    /// Least-squares initial constraint multipliers larger than this are discarded (set to 0);
+    /// 0: no estimate is computed (IPOPT's meaning), which saves a factorisation where the
+    /// estimate would be discarded anyway.
     pub constr_mult_init_max: f64,
+    /// After a restoration phase, least-squares constraint multipliers larger than this are
+    /// discarded (set to 0); 0 keeps every estimate (IPOPT's meaning). IPOPT's default is 0;
+    /// here 1000, the threshold sturdy has always used there (docs/solver.md).
+    pub constr_mult_reset_threshold: f64,
     /// Bound push (absolute and relative) of a warm-started point.
     pub warm_start_bound_push: f64,
     /// Smallest bound multiplier of a warm start.
@@ -136,6 +142,7 @@ impl Default for Options {
             bound_frac: 1e-2,
             bound_mult_init_val: 1.0,
             constr_mult_init_max: 1000.0,
+            constr_mult_reset_threshold: 1000.0,
             warm_start_bound_push: 1e-9,
             warm_start_mult_bound_push: 1e-9,
             nlp_scaling_max_gradient: 100.0,

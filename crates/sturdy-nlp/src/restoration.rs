@@ -390,6 +390,9 @@ fn restoration_pass(
         print_level: 0,
         bound_push: options.warm_start_bound_push,
         bound_frac: options.warm_start_bound_push,
+        // The restoration problem's own least-squares start, whatever the main problem's
+        // `constr_mult_init_max` (IPOPT keeps its options apart too, under `resto.`).
+        constr_mult_init_max: Options::default().constr_mult_init_max,
         ..options.clone()
     };
     log::debug!("restoration phase from θ = {theta_r:.3e}");
