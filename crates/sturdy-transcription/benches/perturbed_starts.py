@@ -13,7 +13,7 @@ both solvers see the same problems.
     python3 crates/sturdy-transcription/benches/perturbed_starts.py tasks/walk_2m_5steps.ron base_z
     python3 crates/sturdy-transcription/benches/perturbed_starts.py tasks/stand_shift_robust.ron \
         base_z --stage robust --python target/casadi-venv/bin/python \
-        --ipopt '{"print_level":0,"bound_push":1e-6,"bound_frac":1e-6,"mu_strategy":"adaptive","mu_oracle":"probing","mu_init":1.0}'
+        --ipopt '{"print_level":0,"bound_push":1e-6,"bound_frac":1e-6,"mu_strategy":"adaptive","mu_oracle":"probing","mu_init":1.0,"constr_mult_init_max":0}'
 """
 import argparse
 import glob
