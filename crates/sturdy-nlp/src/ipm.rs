@@ -632,10 +632,8 @@ pub(crate) fn solve_inner(
     // (11-21 iterations, median 14, over tiny changes of its start, where IPOPT's median is
     // 12; docs/solver.md, "When δ_c stays on").
     let mut degeneracy = Degeneracy::Undetermined;
-    // The tail's steps towards the matrix without δ_c (see δ_c below): after the n-th of them
-    // cut by the line search, the next 2^n full steps are regularised ones.
-    let (mut tail_cuts, mut tail_wait) = (0u32, 0usize);
-    let mut last_unregularised = false;
+    // The tail's steps towards the matrix without δ_c (see δ_c below).
+    let mut tail_backoff = TailBackoff::default();
     let mut acceptable_count = 0;
     // Iterations in a row taken by the soft restoration phase.
     let mut soft_iters = 0usize;
@@ -952,20 +950,10 @@ pub(crate) fn solve_inner(
         // full alternated at the final μ (the standing task under Hermite-Simpson: 1624
         // iterations to `Acceptable`; with the back-off 21 to `Optimal`).
         let full_step = alpha_pr >= 1.0 && ls_count <= 1;
-        if last_unregularised && !full_step {
-            tail_cuts += 1;
-            tail_wait = 1usize << tail_cuts.min(20);
-            log::debug!(
-                "a step towards the matrix without δ_c was cut: the next {tail_wait} full steps regularised"
-            );
-        }
-        let in_tail = mu <= final_mu && full_step && options.tail_gmres_steps > 0;
-        let in_tail = if in_tail && tail_wait > 0 {
-            tail_wait -= 1;
-            false
-        } else {
-            in_tail
-        };
+        let in_tail = tail_backoff.allows(
+            full_step,
+            mu <= final_mu && full_step && options.tail_gmres_steps > 0,
+        );
         let delta_c_bar = 1e-8 * mu.powf(if in_tail { 0.5 } else { 0.25 });
         let mut correction = InertiaCorrection {
             wanted,
@@ -1005,7 +993,7 @@ pub(crate) fn solve_inner(
         let delta_c = correction.delta_c;
         // In the tail (see δ_c above) the step is solved towards the matrix without δ_c.
         let unregularise = delta_c > 0.0 && in_tail;
-        last_unregularised = unregularise;
+        tail_backoff.record(unregularise);
         if unregularise {
             for i in 0..m {
                 tail_regularisation[nw + i] = if row_free[i] { -delta_c } else { 0.0 };
@@ -1582,6 +1570,44 @@ pub(crate) fn solve_inner(
     }
 }
 
+/// The back-off of the tail's steps towards the matrix without δ_c (see `solve_inner`): after
+/// the n-th of them that the line search cut (not taken in full at its first trial), the next
+/// 2^n iterations that would be in the tail take IPOPT's regularised step instead.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct TailBackoff {
+    /// Tail steps cut so far.
+    cuts: u32,
+    /// Tail iterations still to skip.
+    wait: usize,
+    /// Whether the last step was one towards the matrix without δ_c.
+    last_unregularised: bool,
+}
+
+impl TailBackoff {
+    /// Whether this iteration may be in the tail (`in_tail`: the tail's own conditions hold),
+    /// given whether the last step was taken in full at its first trial.
+    fn allows(&mut self, full_step: bool, in_tail: bool) -> bool {
+        if self.last_unregularised && !full_step {
+            self.cuts += 1;
+            self.wait = 1usize << self.cuts.min(20);
+            log::debug!(
+                "a step towards the matrix without δ_c was cut: the next {} tail iterations regularised",
+                self.wait
+            );
+        }
+        if in_tail && self.wait > 0 {
+            self.wait -= 1;
+            return false;
+        }
+        in_tail
+    }
+
+    /// Records whether this iteration's step is one towards the matrix without δ_c.
+    fn record(&mut self, unregularised: bool) {
+        self.last_unregularised = unregularised;
+    }
+}
+
 /// Iterations in a row that need δ_c before the constraint Jacobian is taken as rank-deficient
 /// (IPOPT's `degen_iters_max`).
 const DEGENERATE_ITERATIONS: usize = 3;
@@ -1834,6 +1860,45 @@ fn least_squares_multipliers(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A cut unregularised step skips the next 2, then 4, 8, ... tail iterations; iterations
+    /// outside the tail do not count, and a step taken in full does not start a wait.
+    #[test]
+    fn tail_backoff_doubles_the_wait_after_each_cut_step() {
+        let mut b = TailBackoff::default();
+        // Two tail steps taken in full: no wait.
+        assert!(b.allows(true, true));
+        b.record(true);
+        assert!(b.allows(true, true));
+        b.record(true);
+        // The second is cut: the next two tail iterations are regularised.
+        assert!(!b.allows(false, false));
+        b.record(false);
+        assert!(!b.allows(true, true));
+        b.record(false);
+        // Outside the tail nothing is skipped and the wait keeps.
+        assert!(!b.allows(true, false));
+        b.record(false);
+        assert!(!b.allows(true, true));
+        b.record(false);
+        assert!(b.allows(true, true));
+        b.record(true);
+        // Cut again: four iterations now.
+        assert!(!b.allows(false, false));
+        b.record(false);
+        let skipped = (0..6)
+            .take_while(|_| {
+                let allowed = b.allows(true, true);
+                b.record(allowed);
+                !allowed
+            })
+            .count();
+        assert_eq!(skipped, 4);
+        // A regularised step cut by the line search starts no wait.
+        let mut c = TailBackoff::default();
+        c.record(false);
+        assert!(c.allows(false, true));
+    }
 
     /// The first iteration decides at once; later, only `DEGENERATE_ITERATIONS` needs in a row
     /// make the Jacobian rank-deficient, and an iteration without δ_c restarts the count.
