@@ -390,8 +390,9 @@ fn restoration_pass(
         print_level: 0,
         bound_push: options.warm_start_bound_push,
         bound_frac: options.warm_start_bound_push,
-        // The restoration problem's own least-squares start, whatever the main problem's
-        // `constr_mult_init_max` (IPOPT keeps its options apart too, under `resto.`).
+        // The restoration problem's own least-squares start as before, whatever the main
+        // problem's `constr_mult_init_max` (IPOPT keeps the restoration's options apart too,
+        // under `resto.`, where this one defaults to 0).
         constr_mult_init_max: Options::default().constr_mult_init_max,
         ..options.clone()
     };
