@@ -945,7 +945,8 @@ pub(crate) fn solve_inner(
         // There δ_c only has to keep the factorisation stable, and a smaller one (κ_c = 1/2
         // instead of IPOPT's 1/4) leaves GMRES fewer directions to recover (stand_shift: 14
         // iterations and 84 passes instead of 16 and 130). After the n-th such step cut by the
-        // line search, the next 2^n full steps are IPOPT's regularised ones: without that,
+        // line search, the next 2^n tail iterations take IPOPT's regularised step
+        // ([`TailBackoff`]): without that,
         // unregularised steps that the line search cuts and regularised ones that it takes in
         // full alternated at the final μ (the standing task under Hermite-Simpson: 1624
         // iterations to `Acceptable`; with the back-off 21 to `Optimal`).
