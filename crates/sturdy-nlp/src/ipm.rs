@@ -7,6 +7,7 @@
 
 use crate::barrier::{barrier, barrier_slope, complementarity_sum, norm_1, norm_inf, Bounds};
 use crate::constants::C;
+use crate::curvature::CurvatureSearch;
 use crate::kkt::{Inertia, KktSolver};
 use crate::line_search::{
     filter_test, fraction_to_boundary, primal_fraction_to_boundary, Reference, TrialPoint,
@@ -621,6 +622,10 @@ pub(crate) fn solve_inner(
     let mut delta_w_last = 0.0f64;
     // δ_w of the step that led to this iterate (the log's lg(rg); 0: none).
     let mut delta_w_shown = 0.0f64;
+    // And of the step before it.
+    let mut delta_w_before = 0.0f64;
+    // The inertia correction's proofs that δ_w = 0 would fail (see `InertiaCorrection::run`).
+    let mut curvature_search = CurvatureSearch::default();
     // Whether the constraint Jacobian is taken as rank-deficient, so that every iteration starts
     // with δ_c (IPOPT's structural-degeneracy test, `degen_iters_max`): decided by the first
     // iteration's factorisation, or by δ_c needed in [`DEGENERATE_ITERATIONS`] iterations in a
@@ -968,13 +973,14 @@ pub(crate) fn solve_inner(
             delta_w_last,
             factorizations: 0,
             wrong_inertia_taken: false,
+            second_trial_first: delta_w_shown > 0.0 && delta_w_before > 0.0,
         };
         let accept_wrong = options.neg_curv_test_tol > 0.0;
         let factored = correction.run(
             &mut kkt,
             (&kkt_values, &mut kkt_shift),
             (&sigma_diag, &fixed, &row_free),
-            accept_wrong,
+            (accept_wrong, &mut curvature_search),
             |kkt, k| {
                 if let Some((path, dump_k)) = &kkt_dump {
                     if *dump_k == factorizations + k && depth == 0 {
@@ -1113,7 +1119,7 @@ pub(crate) fn solve_inner(
                         &mut kkt,
                         (&kkt_values, &mut kkt_shift),
                         (&sigma_diag, &fixed, &row_free),
-                        false,
+                        (false, &mut curvature_search),
                         |_, _| {},
                     );
                 factorizations += correction.factorizations;
@@ -1136,6 +1142,7 @@ pub(crate) fn solve_inner(
         if correction.delta_w > 0.0 {
             delta_w_last = correction.delta_w;
         }
+        delta_w_before = delta_w_shown;
         delta_w_shown = correction.delta_w;
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
@@ -1655,6 +1662,11 @@ struct InertiaCorrection {
     /// The last run stopped at a non-singular matrix with too many negative pivots, as the
     /// inertia-free test allows: its step's curvature is to be tested.
     wrong_inertia_taken: bool,
+    /// Factor with Algorithm IC's second trial first, and its first (δ_w = 0) only where
+    /// [`CurvatureSearch`] cannot prove it fails (see `run`). Set where the last two
+    /// iterations needed δ_w: after a single one, δ_w = 0 often passes again (stand_shift),
+    /// and the second trial would be a factorisation more.
+    second_trial_first: bool,
 }
 
 impl InertiaCorrection {
@@ -1662,27 +1674,38 @@ impl InertiaCorrection {
     /// inertia is `wanted` (or, with `accept_wrong`, until the matrix is non-singular with at
     /// least as many negative pivots as constraints). `after(kkt, k)` follows the k-th
     /// factorisation (1-based). False if no correction worked.
+    ///
+    /// With `second_trial_first` (and not `accept_wrong`) the trials are Algorithm IC's, and
+    /// end at the same matrix, with the δ_w = 0 one left out where it is known to fail
+    /// (crate::curvature): the first factorisation is the second trial's, δ₁ = δ_w,last / 3.
+    /// If its inertia is right and `search` proves negative curvature that δ₁ hides, δ_w = 0
+    /// would have failed: done. If it has too many negative eigenvalues, so has `K(0)`
+    /// (eigenvalues fall with δ_w): on to Algorithm IC's third trial. Without a proof, δ_w = 0
+    /// is factored after all, with δ₁'s factor kept aside ([`KktSolver::swap_spare`]) and
+    /// taken back if δ_w = 0 fails. A singular matrix at δ₁ (its δ_c is for Algorithm IC to
+    /// decide at δ_w = 0) starts the trials again from δ_w = 0.
     fn run(
         &mut self,
         kkt: &mut KktSolver,
         (values, shift): (&[f64], &mut [f64]),
         (sigma_diag, fixed, row_free): (&[f64], &[bool], &[bool]),
-        accept_wrong: bool,
+        (accept_wrong, search): (bool, &mut CurvatureSearch),
         mut after: impl FnMut(&KktSolver, usize),
     ) -> bool {
         let (nw, m) = (sigma_diag.len(), row_free.len());
         self.wrong_inertia_taken = false;
+        // The factorisation is the second trial's, with the first (δ_w = 0) not yet known to
+        // fail; then, the second trial's δ_w while its factor is kept aside for δ_w = 0.
+        let mut second_trial = false;
+        let mut kept_second_trial = None;
+        if std::mem::take(&mut self.second_trial_first) && !accept_wrong && self.delta_w == 0.0 {
+            second_trial = self.raise_delta_w();
+            if !second_trial {
+                self.delta_w = 0.0;
+            }
+        }
         for attempt in 0..60 {
-            for i in 0..nw {
-                shift[i] = if fixed[i] {
-                    1.0
-                } else {
-                    sigma_diag[i] + self.delta_w
-                };
-            }
-            for i in 0..m {
-                shift[nw + i] = if row_free[i] { -self.delta_c } else { -1.0 };
-            }
+            self.write_shift(shift, sigma_diag, fixed, row_free);
             self.factorizations += 1;
             let inertia = match kkt.factorize(values, shift) {
                 Ok(i) => i,
@@ -1701,8 +1724,36 @@ impl InertiaCorrection {
             // does, even where their signs came out as wanted (docs/solver.md: stand_shift at
             // 41 knots went astray from such a factor).
             let noise = kkt.tiny_pivots() > 0 && self.delta_c == 0.0;
-            if inertia == self.wanted && !noise {
+            let right = inertia == self.wanted && !noise;
+            let too_many_negative = inertia.zero == 0 && inertia.negative > m && !noise;
+            if std::mem::take(&mut second_trial) {
+                if right {
+                    if search.proves_negative_curvature(kkt, self.delta_w, fixed, &shift[nw..]) {
+                        log::trace!("δ_w = 0 left out: negative curvature on the null space");
+                        return true;
+                    }
+                    // No proof: the first trial after all, with this factor kept aside.
+                    kept_second_trial = kkt.swap_spare().then_some(self.delta_w);
+                    self.delta_w = 0.0;
+                    continue;
+                }
+                if !too_many_negative {
+                    // Singular: δ_c is Algorithm IC's to decide at δ_w = 0.
+                    self.delta_w = 0.0;
+                    continue;
+                }
+                // Fewer positive eigenvalues still at δ_w = 0: on to the third trial.
+            } else if right {
                 return true;
+            } else if let Some(delta_w) = kept_second_trial.take() {
+                if too_many_negative {
+                    // Algorithm IC's next trial is the factor kept aside.
+                    kkt.swap_spare();
+                    self.delta_w = delta_w;
+                    self.write_shift(shift, sigma_diag, fixed, row_free);
+                    log::trace!("inertia correction: back to δ_w {delta_w:e}");
+                    return true;
+                }
             }
             // A singular matrix first gets δ_c alone (IPOPT's PerturbForSingularity). So does
             // one with too few negative eigenvalues: δ_w cannot add any (eigenvalues only grow
@@ -1723,6 +1774,28 @@ impl InertiaCorrection {
             }
         }
         false
+    }
+
+    /// The diagonal added to the KKT matrix: `Σ + δ_w` on the free primal rows (1 on the fixed
+    /// ones), `−δ_c` on the free constraint rows (−1 on those of fixed variables).
+    fn write_shift(
+        &self,
+        shift: &mut [f64],
+        sigma_diag: &[f64],
+        fixed: &[bool],
+        row_free: &[bool],
+    ) {
+        let nw = sigma_diag.len();
+        for i in 0..nw {
+            shift[i] = if fixed[i] {
+                1.0
+            } else {
+                sigma_diag[i] + self.delta_w
+            };
+        }
+        for (i, &free) in row_free.iter().enumerate() {
+            shift[nw + i] = if free { -self.delta_c } else { -1.0 };
+        }
     }
 
     /// The next δ_w of Algorithm IC: 1e-4 or a third of the last iteration's at first, then

@@ -125,6 +125,9 @@ pub struct KktSolver {
     /// Triangular solves (`L D Lᵀ x = b`) and seconds in factorisations, since the analysis.
     solves: usize,
     factor_seconds: f64,
+    /// The matrix and state of the factorisation set aside by [`KktSolver::swap_spare`].
+    spare_values: Vec<f64>,
+    spare_factored: bool,
 }
 
 /// Iterative refinement of one right-hand side: the right-hand side, the residual, the last
@@ -397,6 +400,8 @@ impl KktSolver {
             gmres: Default::default(),
             solves: 0,
             factor_seconds: 0.0,
+            spare_values: Vec::new(),
+            spare_factored: false,
         })
     }
 
@@ -434,6 +439,23 @@ impl KktSolver {
         if let Engine::Multifrontal(mf) = &mut self.engine {
             mf.set_pivot_tol(u);
         }
+    }
+
+    /// Swaps the last factorisation (with its matrix) and the one set aside by the previous
+    /// call, if any: the next [`KktSolver::factorize`] then leaves the last one intact, and
+    /// another call brings it back. False without pivoting (faer's factor is not kept), where
+    /// nothing changes.
+    pub(crate) fn swap_spare(&mut self) -> bool {
+        let Engine::Multifrontal(mf) = &mut self.engine else {
+            return false;
+        };
+        mf.swap_spare();
+        if self.spare_values.len() != self.values.len() {
+            self.spare_values = vec![0.0; self.values.len()];
+        }
+        std::mem::swap(&mut self.values, &mut self.spare_values);
+        std::mem::swap(&mut self.factored, &mut self.spare_factored);
+        true
     }
 
     /// Pivots the last factorisation delayed to a later front (0 without pivoting).
@@ -541,7 +563,7 @@ impl KktSolver {
     }
 
     /// `y = K x` with the values of the last factorisation (both triangles).
-    fn multiply(&self, x: &[f64], y: &mut [f64]) {
+    pub(crate) fn multiply(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
             // Row j's sum stays in a register over its column: the same additions in the same
@@ -955,5 +977,36 @@ mod tests {
             let yi: f64 = (0..n).map(|j| dense[i * n + j] * x[j]).sum();
             assert!((yi - y[i]).abs() <= 1e-12 * (1.0 + yi.abs()), "row {i}");
         }
+    }
+
+    /// A factor set aside by `swap_spare` survives the next factorisation, and swapping back
+    /// gives its solves (and its matrix, for refinement) to the bit; a second swap gives the
+    /// other factor's.
+    #[test]
+    fn a_factor_kept_aside_comes_back_whole() {
+        // K = [[h, 1], [1, 0]]: a KKT matrix with one variable and one constraint.
+        let mut kkt = KktSolver::analyze(2, &[(0, 0), (1, 0), (1, 1)]).unwrap();
+        let solve = |kkt: &mut KktSolver| {
+            let mut x = [1.0, 2.0];
+            kkt.solve(&mut x, 2);
+            x
+        };
+        let first = kkt.factorize(&[4.0, 1.0, 0.0], &[0.0, 0.0]).unwrap();
+        let x_first = solve(&mut kkt);
+        assert!(kkt.swap_spare());
+        let second = kkt.factorize(&[-3.0, 1.0, 0.0], &[0.0, 0.0]).unwrap();
+        let x_second = solve(&mut kkt);
+        assert_eq!((first.positive, first.negative), (1, 1));
+        assert_eq!((second.positive, second.negative), (1, 1));
+        assert_ne!(x_first, x_second);
+        assert!(kkt.swap_spare());
+        assert_eq!(solve(&mut kkt), x_first);
+        assert!(kkt.swap_spare());
+        assert_eq!(solve(&mut kkt), x_second);
+        // Without pivoting the factor is not kept.
+        let mut faer =
+            KktSolver::analyze_with(2, &[(0, 0), (1, 0), (1, 1)], Factorization::Simplicial)
+                .unwrap();
+        assert!(!faer.swap_spare());
     }
 }

@@ -25,6 +25,7 @@
 mod backend;
 mod barrier;
 mod constants;
+mod curvature;
 mod ipm;
 mod kkt;
 mod line_search;

@@ -177,6 +177,20 @@ pub(crate) struct Multifrontal {
     /// The matrix's values in the permuted CSC order (unscaled: see
     /// [`Multifrontal::equilibrate`]).
     permuted: Vec<f64>,
+    /// A second factorisation set aside by [`Multifrontal::swap_spare`] (None before the
+    /// first call).
+    spare: Option<Box<SpareFactor>>,
+}
+
+/// What a factorisation leaves for the solves (its fronts' factors, the workers holding them,
+/// the equilibration), kept aside while another factorisation is tried.
+struct SpareFactor {
+    fronts: Vec<FrontFactor>,
+    workers: Vec<Worker>,
+    row_scale: Vec<f64>,
+    max_front: usize,
+    delayed_pivots: usize,
+    tiny_pivots: usize,
 }
 
 /// The equilibrated matrix `S K S`: `K`'s values in the factor's order and `S`.
@@ -322,6 +336,7 @@ impl Multifrontal {
             row_max2: vec![0.0; n],
             equilibrate_split: 0,
             permuted: Vec::new(),
+            spare: None,
         };
         mf.set_workers(
             rayon::current_num_threads(),
@@ -405,6 +420,29 @@ impl Multifrontal {
     /// Sets the threshold `u` of the pivot test (the next factorisation uses it).
     pub(crate) fn set_pivot_tol(&mut self, u: f64) {
         self.pivot_tol = u;
+    }
+
+    /// Swaps the last factorisation with the one set aside (none at the first call): the
+    /// next [`Multifrontal::factorize`] then leaves the last one intact, and a second call
+    /// brings it back.
+    pub(crate) fn swap_spare(&mut self) {
+        let (n, ns, nw) = (self.tree.n, self.fronts.len(), self.workers.len());
+        let spare = self.spare.get_or_insert_with(|| {
+            Box::new(SpareFactor {
+                fronts: vec![FrontFactor::default(); ns],
+                workers: (0..nw).map(|_| Worker::new(n, ns)).collect(),
+                row_scale: vec![1.0; n],
+                max_front: 0,
+                delayed_pivots: 0,
+                tiny_pivots: 0,
+            })
+        });
+        std::mem::swap(&mut self.fronts, &mut spare.fronts);
+        std::mem::swap(&mut self.workers, &mut spare.workers);
+        std::mem::swap(&mut self.row_scale, &mut spare.row_scale);
+        std::mem::swap(&mut self.max_front, &mut spare.max_front);
+        std::mem::swap(&mut self.delayed_pivots, &mut spare.delayed_pivots);
+        std::mem::swap(&mut self.tiny_pivots, &mut spare.tiny_pivots);
     }
 
     /// Pivots that were delayed to a parent front in the last factorisation.
