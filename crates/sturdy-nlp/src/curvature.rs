@@ -76,7 +76,7 @@ impl CurvatureSearch {
                 self.full[i] = if fixed[i] { 0.0 } else { next[i] * scale };
             }
             self.full[nw..].fill(0.0);
-            kkt.solve(&mut self.full, 0);
+            kkt.solve_unrefined(&mut self.full);
             next.clear();
             next.extend_from_slice(&self.full[..nw]);
             // Orthonormalise against the basis (twice: classical Gram–Schmidt loses
@@ -115,6 +115,14 @@ impl CurvatureSearch {
                 break;
             }
         }
+        log::trace!(
+            "curvature search: {} after {k} solves",
+            if found.is_some() {
+                "negative curvature"
+            } else {
+                "none"
+            }
+        );
         match found {
             Some(y) => {
                 // The certificate p = Σ y_i q_i starts the next search.

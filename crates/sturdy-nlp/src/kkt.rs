@@ -610,6 +610,17 @@ impl KktSolver {
         self.factor_seconds
     }
 
+    /// Solves `K x = rhs` in place with the last factorisation, without refinement or a
+    /// residual (a pass over the factor, for callers that need no accuracy guarantee: the
+    /// curvature search). Must follow a successful [`KktSolver::factorize`].
+    pub(crate) fn solve_unrefined(&mut self, x: &mut [f64]) {
+        assert!(
+            self.factored,
+            "KktSolver::solve_unrefined without a successful factorisation"
+        );
+        self.solve_once(x);
+    }
+
     fn solve_once(&mut self, x: &mut [f64]) {
         self.solves += 1;
         match &mut self.engine {
