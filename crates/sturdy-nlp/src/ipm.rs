@@ -622,8 +622,10 @@ pub(crate) fn solve_inner(
     let mut delta_w_last = 0.0f64;
     // δ_w of the step that led to this iterate (the log's lg(rg); 0: none).
     let mut delta_w_shown = 0.0f64;
-    // And of the step before it.
+    // And of the step before it; and whether a trial with δ_w > 0 failed in the last
+    // iteration's correction.
     let mut delta_w_before = 0.0f64;
+    let mut delta_w_trial_failed = false;
     // The inertia correction's proofs that δ_w = 0 would fail (see `InertiaCorrection::run`).
     let mut curvature_search = CurvatureSearch::default();
     // Whether the constraint Jacobian is taken as rank-deficient, so that every iteration starts
@@ -973,7 +975,9 @@ pub(crate) fn solve_inner(
             delta_w_last,
             factorizations: 0,
             wrong_inertia_taken: false,
-            second_trial_first: delta_w_shown > 0.0 && delta_w_before > 0.0,
+            second_trial_first: delta_w_shown > 0.0
+                && (delta_w_before > 0.0 || delta_w_trial_failed),
+            delta_w_trial_failed: false,
         };
         let accept_wrong = options.neg_curv_test_tol > 0.0;
         let factored = correction.run(
@@ -1143,6 +1147,7 @@ pub(crate) fn solve_inner(
             delta_w_last = correction.delta_w;
         }
         delta_w_before = delta_w_shown;
+        delta_w_trial_failed = correction.delta_w_trial_failed;
         delta_w_shown = correction.delta_w;
         linalg_time += t_la.elapsed().as_secs_f64();
         dw.copy_from_slice(&rhs[..nw]);
@@ -1664,9 +1669,12 @@ struct InertiaCorrection {
     wrong_inertia_taken: bool,
     /// Factor with Algorithm IC's second trial first, and its first (δ_w = 0) only where
     /// [`CurvatureSearch`] cannot prove it fails (see `run`). Set where the last two
-    /// iterations needed δ_w: after a single one, δ_w = 0 often passes again (stand_shift),
-    /// and the second trial would be a factorisation more.
+    /// iterations needed δ_w, or the last one needed more than its first δ_w trial: after a
+    /// single small correction δ_w = 0 often passes again (stand_shift), and the second trial
+    /// would be a factorisation more.
     second_trial_first: bool,
+    /// A factorisation with δ_w > 0 had the wrong inertia in the last run.
+    delta_w_trial_failed: bool,
 }
 
 impl InertiaCorrection {
@@ -1725,6 +1733,7 @@ impl InertiaCorrection {
             // 41 knots went astray from such a factor).
             let noise = kkt.tiny_pivots() > 0 && self.delta_c == 0.0;
             let right = inertia == self.wanted && !noise;
+            self.delta_w_trial_failed |= !right && self.delta_w > 0.0;
             let too_many_negative = inertia.zero == 0 && inertia.negative > m && !noise;
             if std::mem::take(&mut second_trial) {
                 if right {
