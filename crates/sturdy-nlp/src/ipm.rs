@@ -1671,7 +1671,11 @@ struct InertiaCorrection {
     /// [`CurvatureSearch`] cannot prove it fails (see `run`). Set where the last two
     /// iterations needed δ_w, or the last one needed more than its first δ_w trial: after a
     /// single small correction δ_w = 0 often passes again (stand_shift), and the second trial
-    /// would be a factorisation more.
+    /// would be a factorisation more. Not with δ_c on from the start (a rank-deficient
+    /// Jacobian): with δ_c ~1e-9 `K(0)` is so ill-conditioned that its factor's inertia and
+    /// the curvature search can disagree (a standing re-plan's restoration: negative
+    /// curvature −8.9e-5 found where the factor of `K(0)`, solve residual 1e-1, showed the
+    /// right inertia), and the path would part from Algorithm IC's.
     second_trial_first: bool,
     /// A factorisation with δ_w > 0 had the wrong inertia in the last run.
     delta_w_trial_failed: bool,
@@ -1706,7 +1710,11 @@ impl InertiaCorrection {
         // fail; then, the second trial's δ_w while its factor is kept aside for δ_w = 0.
         let mut second_trial = false;
         let mut kept_second_trial = None;
-        if std::mem::take(&mut self.second_trial_first) && !accept_wrong && self.delta_w == 0.0 {
+        if std::mem::take(&mut self.second_trial_first)
+            && !accept_wrong
+            && self.delta_w == 0.0
+            && self.delta_c == 0.0
+        {
             second_trial = self.raise_delta_w();
             if !second_trial {
                 self.delta_w = 0.0;
