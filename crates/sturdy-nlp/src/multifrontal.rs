@@ -900,30 +900,33 @@ impl Worker {
         }
         let d_start = self.d_diag.len() - npiv;
         // W = L₂ D, column by column (a 2x2 block mixes its two columns).
-        self.work.clear();
-        self.work.resize(rest * npiv, 0.0);
+        // Every entry is written below: no zeroing.
+        if self.work.len() < rest * npiv {
+            self.work.resize(rest * npiv, 0.0);
+        }
+        let work = &mut self.work[..rest * npiv];
         let mut t = 0;
         while t < npiv {
             let (a, b) = (self.d_diag[d_start + t], self.d_off[d_start + t]);
             let k = k0 + t;
             if b == 0.0 {
                 for i in 0..rest {
-                    self.work[i + t * rest] = a * self.front[p + i + k * m];
+                    work[i + t * rest] = a * self.front[p + i + k * m];
                 }
                 t += 1;
             } else {
                 let c = self.d_diag[d_start + t + 1];
                 for i in 0..rest {
                     let (l1, l2) = (self.front[p + i + k * m], self.front[p + i + (k + 1) * m]);
-                    self.work[i + t * rest] = a * l1 + b * l2;
-                    self.work[i + (t + 1) * rest] = b * l1 + c * l2;
+                    work[i + t * rest] = a * l1 + b * l2;
+                    work[i + (t + 1) * rest] = b * l1 + c * l2;
                 }
                 t += 2;
             }
         }
         let (left, right) = self.front[..m * m].split_at_mut(p * m);
         let l2 = MatRef::from_column_major_slice(&left[k0 * m..k1 * m], m, npiv).subrows(p, rest);
-        let w = MatRef::from_column_major_slice(&self.work, rest, npiv);
+        let w = MatRef::from_column_major_slice(&self.work[..rest * npiv], rest, npiv);
         let c = MatMut::from_column_major_slice_mut(right, m, rest).subrows_mut(p, rest);
         matmul(
             c,
