@@ -69,6 +69,7 @@ impl CurvatureSearch {
         let mut next = std::mem::take(&mut self.start);
         let mut found = None;
         let mut k = 0;
+        let mut solves = 0;
         for _ in 0..STEPS {
             // Solve K(δ₁) x = (next on the free primal rows, 0).
             let scale = 1.0 / norm(&next).max(f64::MIN_POSITIVE);
@@ -77,6 +78,7 @@ impl CurvatureSearch {
             }
             self.full[nw..].fill(0.0);
             kkt.solve_unrefined(&mut self.full);
+            solves += 1;
             next.clear();
             next.extend_from_slice(&self.full[..nw]);
             // Orthonormalise against the basis (twice: classical Gram–Schmidt loses
@@ -116,7 +118,7 @@ impl CurvatureSearch {
             }
         }
         log::trace!(
-            "curvature search: {} after {k} solves",
+            "curvature search: {} after {solves} solves",
             if found.is_some() {
                 "negative curvature"
             } else {
