@@ -6,7 +6,9 @@
 //! factor shows too many negative pivots. On the walking tasks most iterations after one that
 //! needed δ_w need it again, so that first factorisation is thrown away. The solver now factors
 //! `K(δ₁)` first there (δ₁ the δ_w Algorithm IC would try next) and skips `K(0)` when it
-//! provably has the wrong inertia; the step is then the one Algorithm IC takes, to the bit.
+//! provably has the wrong inertia; the step is then the one Algorithm IC takes, to the bit,
+//! as long as the factorisations' inertias are consistent (near a singular matrix they need
+//! not be: docs/solver.md).
 //!
 //! The proof: with `K(δ₁)` of the right inertia (`J` of full rank, the Hessian block positive
 //! definite on `J`'s null space), `K(0)` has the wrong one exactly when some `p` with `J p = 0`
