@@ -365,3 +365,35 @@ fn parallel_evaluation_gives_the_sequential_values_bit_for_bit() {
         assert!(h == h1, "{name}: Hessian values differ");
     }
 }
+
+/// The inertia correction's δ_w = 0 trial, left out where a curvature search proves it fails
+/// (`delta_w_second_trial_first`, docs/solver.md), changes how many matrices are factored,
+/// not the steps: the cart-pole swing-up (negative curvature in its first iterations) gives
+/// the same trajectory to the bit with and without it, with fewer factorisations.
+#[test]
+fn leaving_out_the_failing_delta_w_zero_trial_keeps_every_step() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let solve = |second_trial_first: bool| {
+        let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+        t.solver.delta_w_second_trial_first = second_trial_first;
+        let task = sturdy_task::resolve(t, &path).unwrap();
+        solve_task(&task).unwrap()
+    };
+    let (with, without) = (solve(true), solve(false));
+    assert_eq!(with.status, Status::Optimal);
+    assert_eq!(with.stages[0].iterations, without.stages[0].iterations);
+    let bits = |tr: &Trajectory| -> Vec<u64> {
+        [&tr.q, &tr.v, &tr.a, &tr.u, &tr.lambda]
+            .iter()
+            .flat_map(|rows| rows.iter().flatten().map(|x| x.to_bits()))
+            .collect()
+    };
+    assert_eq!(bits(&with.trajectory), bits(&without.trajectory));
+    let (fewer, more) = (
+        with.stages[0].factorizations,
+        without.stages[0].factorizations,
+    );
+    println!("factorisations: {fewer} with the second trial first, {more} without");
+    assert!(fewer < more, "{fewer} factorisations against {more}");
+}

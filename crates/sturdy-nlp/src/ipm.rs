@@ -975,7 +975,8 @@ pub(crate) fn solve_inner(
             delta_w_last,
             factorizations: 0,
             wrong_inertia_taken: false,
-            second_trial_first: delta_w_shown > 0.0
+            second_trial_first: options.delta_w_second_trial_first
+                && delta_w_shown > 0.0
                 && (delta_w_before > 0.0 || delta_w_trial_failed),
             delta_w_trial_failed: false,
         };

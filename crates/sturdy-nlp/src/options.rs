@@ -55,6 +55,12 @@ pub struct Options {
     /// dᵀd`, and δ_w is raised only if it fails. 0: IPOPT's default (every wrong inertia is
     /// corrected).
     pub neg_curv_test_tol: f64,
+    /// After two iterations that needed δ_w (or one whose first δ_w trial failed), factor the
+    /// inertia correction's second trial first and leave out its δ_w = 0 trial where a
+    /// curvature search proves that it fails (docs/solver.md, "The δ_w = 0 trial left out
+    /// where it provably fails"): the same steps with fewer factorisations. Not an IPOPT
+    /// option; false: IPOPT's Algorithm IC as it is.
+    pub delta_w_second_trial_first: bool,
     /// The KKT factorisation: `Pivoting` (multifrontal with 1x1/2x2 threshold pivoting, as
     /// IPOPT's MA27/MA57; the default), or faer's `Simplicial` or `Supernodal` `LDLᵀ` without
     /// pivoting.
@@ -149,6 +155,7 @@ impl Default for Options {
             max_refinement_steps: 3,
             tail_gmres_steps: 10,
             neg_curv_test_tol: 0.0,
+            delta_w_second_trial_first: true,
             linear_solver: crate::Factorization::Pivoting,
             pivtol: 1e-8,
             pivtolmax: 1e-4,
