@@ -18,6 +18,11 @@ pub(crate) fn norm_inf(v: &[f64]) -> f64 {
     lanes.iter().fold(tail_max, |a, &x| a.max(x))
 }
 
+/// `aᵀ b`, summed in order.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
+}
+
 pub(crate) fn norm_1(v: &[f64]) -> f64 {
     v.iter().map(|x| x.abs()).sum()
 }

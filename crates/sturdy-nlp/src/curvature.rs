@@ -21,6 +21,7 @@
 //! The last certificate starts the next search: the negative curvature of one iterate is
 //! usually that of the next.
 
+use crate::barrier::dot;
 use crate::kkt::KktSolver;
 
 /// Krylov steps (solves) before the search gives up and `K(0)` is factored after all.
@@ -207,10 +208,6 @@ impl CurvatureSearch {
         }
         None
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 fn norm(a: &[f64]) -> f64 {

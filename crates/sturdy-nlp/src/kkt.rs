@@ -16,7 +16,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
 
-use crate::barrier::norm_inf;
+use crate::barrier::{dot, norm_inf};
 use crate::multifrontal::{bucket, Multifrontal};
 
 /// Signs of the pivots of a factorisation: by Sylvester's law of inertia, the numbers of
@@ -307,10 +307,6 @@ impl Gmres {
             if end < start { "" } else { " (not taken)" }
         );
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
 }
 
 impl KktSolver {
