@@ -285,3 +285,99 @@ fn robustness_options_out_of_their_domain_are_errors() {
         "{err}"
     );
 }
+
+/// `sturdy check` on the standing task with `from` replaced by `to`: its exit code and error.
+fn check_edited(name: &str, from: &str, to: &str) -> (Option<i32>, String) {
+    let dir = scratch(name);
+    let path = edited_task(&dir, |t| t.replacen(from, to, 1));
+    let (code, _, err) = sturdy(&["check", path.to_str().unwrap()]);
+    assert!(err.contains(&path.display().to_string()), "{err}");
+    (code, err)
+}
+
+#[test]
+fn nan_and_out_of_domain_numbers_are_named_where_they_stand() {
+    for (name, from, to, place) in [
+        (
+            "nan_cost",
+            "torque: 1.0",
+            "torque: NaN",
+            "costs.torque: NaN",
+        ),
+        (
+            "negative_cost",
+            "force: 0.01",
+            "force: -0.01",
+            "costs.force: -0.01",
+        ),
+        (
+            "nan_guess",
+            "\"base_z\": 0.944",
+            "\"base_z\": NaN",
+            "guess.Poses[0].joints.base_z: NaN",
+        ),
+        (
+            "nan_relative",
+            "Relative(0.06)",
+            "Relative(NaN)",
+            "final.joints.base_x: Relative(NaN)",
+        ),
+        (
+            "inf_value",
+            "Value(0.0)",
+            "Value(inf)",
+            "initial.joints.base_x: Value(inf)",
+        ),
+        (
+            "nan_range",
+            "Value(0.0)",
+            "Range(NaN, 0.1)",
+            "initial.joints.base_x: Range(NaN, 0.1)",
+        ),
+        (
+            "mu_init",
+            "mu_init: 1.0",
+            "mu_init: 0.0",
+            "solver.mu_init: 0 must be positive",
+        ),
+        (
+            "pivtol",
+            "mu_init: 1.0,",
+            "mu_init: 1.0, pivtol: NaN,",
+            "solver.pivtol: NaN",
+        ),
+        (
+            "knots",
+            "knots: 51",
+            "knots: 100000000000",
+            "knots: 100000000000 knots: at most",
+        ),
+        (
+            "stance",
+            "schedule: Always",
+            "schedule: Explicit({\"l_heel\": [(start: 0.0, end: NaN)]})",
+            "schedule.\"l_heel\"[0]: stance from 0 s to NaN s",
+        ),
+        (
+            "offset",
+            "frame: \"l_toe\"",
+            "frame: \"l_toe\", offset: (0.0, NaN, 0.0)",
+            "contacts[1].offset",
+        ),
+    ] {
+        let (code, err) = check_edited(name, from, to);
+        assert_eq!(code, Some(1), "{name}: {err}");
+        assert!(err.contains(place), "{name}: wanted {place} in: {err}");
+        assert_eq!(err.lines().count(), 1, "{name}: one line: {err}");
+    }
+}
+
+#[test]
+fn a_guess_pose_outside_the_task_is_a_warning_not_an_error() {
+    let (code, err) = check_edited("late_pose", "(time: 1.0,", "(time: 5.0,");
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("guess.Poses[1].time: 5 s lies outside the task's 0-1 s"),
+        "{err}"
+    );
+}

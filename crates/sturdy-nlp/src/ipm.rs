@@ -45,6 +45,11 @@ pub enum Status {
     LinearAlgebraError,
     /// The iteration callback asked to stop.
     UserStop,
+    /// An option lies outside its domain ([`Options::validate`]; IPOPT's `Invalid_Option`).
+    InvalidOption,
+    /// A bound is NaN or crosses its partner, or the starting point is not finite where no
+    /// bound fixes it (IPOPT's `Invalid_Problem_Definition`).
+    InvalidProblem,
 }
 
 /// A starting point with multipliers, for warm starts (the robust pipeline and disturbance
@@ -339,6 +344,31 @@ pub(crate) fn solve_dyn(problem: &mut dyn Problem, options: &Options) -> Solutio
     solve_inner(problem, options, None, None, 0)
 }
 
+/// Why the problem cannot be solved as stated, if so: a bound that is NaN or lies above its
+/// upper partner, or a starting point (already pushed into the bounds) that is not finite.
+fn invalid_problem(
+    x0: &[f64],
+    x_l: &[f64],
+    x_u: &[f64],
+    g_l: &[f64],
+    g_u: &[f64],
+) -> Option<String> {
+    for (what, lower, upper) in [("variable", x_l, x_u), ("constraint", g_l, g_u)] {
+        for (i, (&lo, &up)) in lower.iter().zip(upper).enumerate() {
+            if lo.is_nan()
+                || up.is_nan()
+                || lo > up
+                || lo == f64::INFINITY
+                || up == f64::NEG_INFINITY
+            {
+                return Some(format!("{what} {i}: bounds [{lo}, {up}]"));
+            }
+        }
+    }
+    let i = x0.iter().position(|x| !x.is_finite())?;
+    Some(format!("variable {i}: starting value {}", x0[i]))
+}
+
 /// Restorations allowed in one solve before giving up.
 const MAX_RESTORATIONS: usize = 50;
 
@@ -420,6 +450,14 @@ pub(crate) fn solve_inner(
     };
     for i in 0..n {
         x0[i] = push(x0[i], x_l[i], x_u[i]);
+    }
+    if let Err(e) = options.validate() {
+        log::error!("invalid option {e}");
+        return failed(Status::InvalidOption, x0);
+    }
+    if let Some(why) = invalid_problem(&x0, &x_l, &x_u, &g_l, &g_u) {
+        log::error!("invalid problem: {why}");
+        return failed(Status::InvalidProblem, x0);
     }
     // Gradient-based scaling at the starting point.
     let mut grad0 = vec![0.0; n];

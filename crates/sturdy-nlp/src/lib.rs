@@ -40,5 +40,5 @@ mod scaled;
 pub use backend::{solve_with_backend, Backend};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};
 pub use kkt::{Factorization, Inertia, KktError, KktSolver};
-pub use options::{MuGlobalization, MuOracle, MuStrategy, Options};
+pub use options::{InvalidOption, MuGlobalization, MuOracle, MuStrategy, Options};
 pub use problem::{EvalError, Problem};

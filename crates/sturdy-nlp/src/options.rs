@@ -135,6 +135,169 @@ pub enum MuOracle {
     Probing,
 }
 
+/// An option outside its domain (IPOPT's `Invalid_Option`): [`Options::validate`] names it.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name}: {value} must be {must}")]
+pub struct InvalidOption {
+    /// The option's name (the field's).
+    pub name: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// Its domain, in words.
+    pub must: &'static str,
+}
+
+impl InvalidOption {
+    /// The message without the option's name: "0 must be positive".
+    pub fn must_be(&self) -> String {
+        format!("{} must be {}", self.value, self.must)
+    }
+}
+
+impl Options {
+    /// Checks every numeric option against its domain (IPOPT's, where it has the option):
+    /// NaN fails every test. [`crate::solve`] runs it first and ends with
+    /// [`crate::Status::InvalidOption`] if it fails.
+    ///
+    /// ```
+    /// use sturdy_nlp::Options;
+    /// let options = Options { mu_init: 0.0, ..Options::default() };
+    /// let err = options.validate().unwrap_err();
+    /// assert_eq!(err.to_string(), "mu_init: 0 must be positive");
+    /// ```
+    pub fn validate(&self) -> Result<(), InvalidOption> {
+        const POSITIVE: &str = "positive";
+        const NON_NEGATIVE: &str = "non-negative";
+        const FRACTION: &str = "in (0, 1)";
+        let positive = |x: f64| x > 0.0 && !x.is_nan();
+        let non_negative = |x: f64| x >= 0.0 && x.is_finite();
+        let fraction = |x: f64| x > 0.0 && x < 1.0;
+        let checks: [(&'static str, f64, bool, &'static str); 20] = [
+            (
+                "tol",
+                self.tol,
+                positive(self.tol) && self.tol.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "acceptable_tol",
+                self.acceptable_tol,
+                positive(self.acceptable_tol),
+                POSITIVE,
+            ),
+            (
+                "max_wall_time",
+                self.max_wall_time,
+                positive(self.max_wall_time),
+                POSITIVE,
+            ),
+            (
+                "mu_init",
+                self.mu_init,
+                positive(self.mu_init) && self.mu_init.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "bound_push",
+                self.bound_push,
+                positive(self.bound_push) && self.bound_push.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "bound_frac",
+                self.bound_frac,
+                self.bound_frac > 0.0 && self.bound_frac <= 0.5,
+                "in (0, 0.5]",
+            ),
+            (
+                "bound_mult_init_val",
+                self.bound_mult_init_val,
+                positive(self.bound_mult_init_val) && self.bound_mult_init_val.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "constr_mult_init_max",
+                self.constr_mult_init_max,
+                self.constr_mult_init_max >= 0.0,
+                NON_NEGATIVE,
+            ),
+            (
+                "constr_mult_reset_threshold",
+                self.constr_mult_reset_threshold,
+                self.constr_mult_reset_threshold >= 0.0,
+                NON_NEGATIVE,
+            ),
+            (
+                "warm_start_bound_push",
+                self.warm_start_bound_push,
+                self.warm_start_bound_push > 0.0 && self.warm_start_bound_push <= 0.5,
+                "in (0, 0.5]",
+            ),
+            (
+                "warm_start_mult_bound_push",
+                self.warm_start_mult_bound_push,
+                positive(self.warm_start_mult_bound_push)
+                    && self.warm_start_mult_bound_push.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "nlp_scaling_max_gradient",
+                self.nlp_scaling_max_gradient,
+                positive(self.nlp_scaling_max_gradient),
+                POSITIVE,
+            ),
+            (
+                "neg_curv_test_tol",
+                self.neg_curv_test_tol,
+                non_negative(self.neg_curv_test_tol),
+                NON_NEGATIVE,
+            ),
+            ("pivtol", self.pivtol, fraction(self.pivtol), FRACTION),
+            (
+                "pivtolmax",
+                self.pivtolmax,
+                fraction(self.pivtolmax) && self.pivtolmax >= self.pivtol,
+                "in [pivtol, 1)",
+            ),
+            (
+                "mu_min",
+                self.mu_min,
+                positive(self.mu_min) && self.mu_min.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "sigma_max",
+                self.sigma_max,
+                positive(self.sigma_max) && self.sigma_max.is_finite(),
+                POSITIVE,
+            ),
+            (
+                "sigma_min",
+                self.sigma_min,
+                non_negative(self.sigma_min) && self.sigma_min <= self.sigma_max,
+                "in [0, sigma_max]",
+            ),
+            (
+                "adaptive_mu_kkterror_red_fact",
+                self.adaptive_mu_kkterror_red_fact,
+                fraction(self.adaptive_mu_kkterror_red_fact),
+                FRACTION,
+            ),
+            (
+                "adaptive_mu_monotone_init_factor",
+                self.adaptive_mu_monotone_init_factor,
+                positive(self.adaptive_mu_monotone_init_factor)
+                    && self.adaptive_mu_monotone_init_factor.is_finite(),
+                POSITIVE,
+            ),
+        ];
+        match checks.into_iter().find(|&(_, _, ok, _)| !ok) {
+            Some((name, value, _, must)) => Err(InvalidOption { name, value, must }),
+            None => Ok(()),
+        }
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Options {

@@ -26,9 +26,23 @@ fn options_read_from_json_with_defaults_and_typo_detection() {
     assert!(e.to_string().contains("unknown field `tolerance`"), "{e}");
 }
 
-/// min (x - 3)² over x >= 0, from x = 0: one variable with a bound, so that the start is not
-/// already optimal.
-struct Parabola;
+/// min (x - 3)² over `lower <= x <= upper` from `start` (by default x >= 0 from x = 0: one
+/// variable with a bound, so that the start is not already optimal).
+struct Parabola {
+    lower: f64,
+    upper: f64,
+    start: f64,
+}
+
+impl Default for Parabola {
+    fn default() -> Self {
+        Parabola {
+            lower: 0.0,
+            upper: f64::INFINITY,
+            start: 0.0,
+        }
+    }
+}
 
 impl sturdy_nlp::Problem for Parabola {
     fn num_variables(&self) -> usize {
@@ -38,11 +52,11 @@ impl sturdy_nlp::Problem for Parabola {
         0
     }
     fn bounds(&self, xl: &mut [f64], xu: &mut [f64], _: &mut [f64], _: &mut [f64]) {
-        xl[0] = 0.0;
-        xu[0] = f64::INFINITY;
+        xl[0] = self.lower;
+        xu[0] = self.upper;
     }
     fn initial_point(&self, x: &mut [f64]) {
-        x[0] = 0.0;
+        x[0] = self.start;
     }
     fn objective(&mut self, x: &[f64]) -> Result<f64, sturdy_nlp::EvalError> {
         Ok((x[0] - 3.0).powi(2))
@@ -87,9 +101,85 @@ fn acceptable_iter_zero_turns_the_acceptable_stop_off() {
         acceptable_iter,
         ..Options::default()
     };
-    let once = solve(&mut Parabola, &loose(1));
+    let once = solve(&mut Parabola::default(), &loose(1));
     assert_eq!((once.status, once.iterations), (Status::Acceptable, 0));
-    let off = solve(&mut Parabola, &loose(0));
+    let off = solve(&mut Parabola::default(), &loose(0));
     assert_eq!(off.status, Status::Optimal);
     assert!((off.x[0] - 3.0).abs() < 1e-6, "x = {}", off.x[0]);
+}
+
+/// Every numeric option is checked against its domain (NaN fails each), and the defaults pass.
+#[test]
+fn each_option_is_checked_against_its_domain() {
+    assert_eq!(Options::default().validate(), Ok(()));
+    type Break = fn(&mut Options);
+    let cases: [(&str, Break); 10] = [
+        ("tol", |o| o.tol = 0.0),
+        ("mu_init", |o| o.mu_init = f64::NAN),
+        ("bound_push", |o| o.bound_push = -1e-2),
+        ("bound_frac", |o| o.bound_frac = 0.6),
+        ("constr_mult_init_max", |o| o.constr_mult_init_max = -1.0),
+        ("pivtol", |o| o.pivtol = 1.0),
+        ("pivtolmax", |o| o.pivtolmax = 1e-9),
+        ("mu_min", |o| o.mu_min = f64::INFINITY),
+        ("sigma_min", |o| o.sigma_min = 1e3),
+        ("adaptive_mu_kkterror_red_fact", |o| {
+            o.adaptive_mu_kkterror_red_fact = f64::NAN
+        }),
+    ];
+    for (name, break_it) in cases {
+        let mut o = Options::default();
+        break_it(&mut o);
+        let e = o.validate().expect_err(name);
+        assert_eq!(e.name, name, "{e}");
+        assert!(e.to_string().starts_with(&format!("{name}: ")), "{e}");
+    }
+}
+
+/// An invalid option, a NaN or crossed bound, or a starting value that is not finite where no
+/// bound pins it, ends the solve before its first iteration, with the status saying which
+/// (IPOPT's `Invalid_Option` and `Invalid_Problem_Definition`) and the start as the iterate.
+#[test]
+fn invalid_options_and_problems_end_the_solve_before_it_starts() {
+    use sturdy_nlp::{solve, Status};
+    let quiet = Options {
+        print_level: 0,
+        ..Options::default()
+    };
+    let bad_option = solve(
+        &mut Parabola::default(),
+        &Options {
+            mu_init: 0.0,
+            ..quiet.clone()
+        },
+    );
+    assert_eq!(
+        (bad_option.status, bad_option.iterations),
+        (Status::InvalidOption, 0)
+    );
+    assert_eq!(bad_option.x.len(), 1);
+    for (lower, upper, start) in [
+        (f64::NAN, f64::INFINITY, 0.0),
+        (1.0, 0.0, 0.5),
+        (f64::INFINITY, f64::INFINITY, 0.0),
+        (f64::NEG_INFINITY, f64::INFINITY, f64::NAN),
+    ] {
+        let mut p = Parabola {
+            lower,
+            upper,
+            start,
+        };
+        let s = solve(&mut p, &quiet);
+        assert_eq!(
+            (s.status, s.iterations),
+            (Status::InvalidProblem, 0),
+            "[{lower}, {upper}] from {start}"
+        );
+    }
+    // A NaN start inside a bound is pushed into it, as IPOPT does: the solve goes on.
+    let mut pushed = Parabola {
+        start: f64::NAN,
+        ..Parabola::default()
+    };
+    assert_eq!(solve(&mut pushed, &quiet).status, Status::Optimal);
 }

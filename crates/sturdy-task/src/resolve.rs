@@ -141,6 +141,10 @@ pub fn load_task(path: impl AsRef<Path>) -> Result<ResolvedTask, TaskError> {
     resolve(task, path)
 }
 
+/// The most knots a task may have (a limit against typos: 100 000 knots of the planar biped
+/// are about four million variables).
+pub const MAX_KNOTS: usize = 100_000;
+
 /// Resolves a parsed task (from a file at `path`, or built in code with `path` naming where
 /// relative paths start).
 pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
@@ -178,6 +182,46 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             "knots",
             format!("{} knots: at least 2 are needed", task.knots),
         ));
+    }
+    if task.knots > MAX_KNOTS {
+        return Err(invalid(
+            "knots",
+            format!("{} knots: at most {MAX_KNOTS} are supported", task.knots),
+        ));
+    }
+    task.solver
+        .validate()
+        .map_err(|e| invalid(&format!("solver.{}", e.name), e.must_be()))?;
+    if let Some(solver) = task.robustness.as_ref().and_then(|r| r.solver.as_ref()) {
+        solver
+            .validate()
+            .map_err(|e| invalid(&format!("robustness.solver.{}", e.name), e.must_be()))?;
+    }
+    for (field, weight) in [
+        ("torque", task.costs.torque),
+        ("force", task.costs.force),
+        ("acceleration", task.costs.acceleration),
+    ] {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(invalid(
+                &format!("costs.{field}"),
+                format!("{weight} must be non-negative"),
+            ));
+        }
+    }
+    for (i, t) in task.costs.track.iter().enumerate() {
+        if !(t.weight.is_finite() && t.weight >= 0.0) {
+            return Err(invalid(
+                &format!("costs.track[{i}].weight"),
+                format!("{} must be non-negative", t.weight),
+            ));
+        }
+        if !t.target.is_finite() {
+            return Err(invalid(
+                &format!("costs.track[{i}].target"),
+                format!("{} is not a number", t.target),
+            ));
+        }
     }
     if let Some(r) = &task.robustness {
         for (field, value, strict) in [
@@ -285,6 +329,12 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                 &frame_names,
             )
         })?;
+        if !c.offset.iter().all(|x| x.is_finite()) {
+            return Err(invalid(
+                &format!("contacts[{i}].offset"),
+                format!("{:?}: every entry must be a number", c.offset),
+            ));
+        }
         if contacts.iter().any(|x: &ContactPoint| x.name == c.name) {
             return Err(invalid(
                 &format!("contacts[{i}].name"),
@@ -303,9 +353,23 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
     let schedule = match &task.schedule {
         ScheduleSpec::Always => Schedule::always(contacts.len(), times.len()),
         ScheduleSpec::Explicit(map) => {
-            for name in map.keys() {
+            for (name, phases) in map {
                 if !contact_names.contains(name) {
                     return Err(unknown("schedule", "contact", name, &contact_names));
+                }
+                for (i, phase) in phases.iter().enumerate() {
+                    if !(phase.start.is_finite()
+                        && phase.end.is_finite()
+                        && phase.start <= phase.end)
+                    {
+                        return Err(invalid(
+                            &format!("schedule.\"{name}\"[{i}]"),
+                            format!(
+                                "stance from {} s to {} s: both must be numbers, start <= end",
+                                phase.start, phase.end
+                            ),
+                        ));
+                    }
                 }
             }
             let intervals: Vec<Vec<StanceInterval>> = contact_names
@@ -423,10 +487,20 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                                 .into(),
                         ))
                     }
+                    Condition::Value(v) | Condition::Relative(v) if !v.is_finite() => {
+                        return Err(invalid(
+                            &format!("{place}.joints.{name}"),
+                            format!("{condition:?}: not a finite number"),
+                        ))
+                    }
                     Condition::Range(lo, up) if !(lo <= up) => {
                         return Err(invalid(
                             &format!("{place}.joints.{name}"),
-                            format!("Range({lo}, {up}): lower > upper"),
+                            if lo.is_nan() || up.is_nan() {
+                                format!("Range({lo}, {up}): not a number")
+                            } else {
+                                format!("Range({lo}, {up}): lower > upper")
+                            },
                         ))
                     }
                     _ => {}
@@ -443,8 +517,29 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
     }
     if let crate::schema::Guess::Poses(poses) = &task.guess {
         for (i, pose) in poses.iter().enumerate() {
-            for name in pose.joints.keys() {
+            if !pose.time.is_finite() {
+                return Err(invalid(
+                    &format!("guess.Poses[{i}].time"),
+                    format!("{} is not a number", pose.time),
+                ));
+            }
+            if pose.time < 0.0 || pose.time > task.duration {
+                log::warn!(
+                    "{}: guess.Poses[{i}].time: {} s lies outside the task's 0-{} s (the guess \
+                     holds the nearest pose there)",
+                    p.display(),
+                    pose.time,
+                    task.duration
+                );
+            }
+            for (name, &value) in &pose.joints {
                 q_index(&format!("guess.Poses[{i}]"), name)?;
+                if !value.is_finite() {
+                    return Err(invalid(
+                        &format!("guess.Poses[{i}].joints.{name}"),
+                        format!("{value} is not a number"),
+                    ));
+                }
             }
         }
     }
