@@ -381,3 +381,22 @@ fn a_guess_pose_outside_the_task_is_a_warning_not_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn an_output_path_that_is_a_file_is_an_error_before_the_solve() {
+    let dir = scratch("out_is_a_file");
+    let file = dir.join("taken");
+    std::fs::write(&file, "not a folder").unwrap();
+    let task = tasks_dir().join("cartpole_swingup.ron");
+    let (code, out, err) = sturdy(&[
+        "solve",
+        task.to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("taken: not a folder"), "{err}");
+    assert!(!out.contains("iterations"), "solved first: {out}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+}

@@ -98,9 +98,13 @@ pub fn solve(
     let t0 = std::time::Instant::now();
     let backend = backend(backend_name)?;
     let task = load_task(path).map_err(|e| e.to_string())?;
+    let dir = out.unwrap_or_else(|| default_out(&task));
+    // A folder that cannot take the results is found before the solve, not after it.
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!("{}: not a folder", dir.display()));
+    }
     let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;
     let result = ResultFile::new(&task, &outcome);
-    let dir = out.unwrap_or_else(|| default_out(&task));
     let mut files = vec![
         (
             "result.json".to_string(),
@@ -108,11 +112,16 @@ pub fn solve(
         ),
         ("trajectory.csv".to_string(), result.csv().into_bytes()),
     ];
-    let t_solved = t0.elapsed().as_secs_f64();
+    // The plots' rendering is timed apart; their files are written (and timed) with the rest,
+    // so that the results replace earlier ones all at once.
+    let mut t_plots = 0.0;
     if plots {
+        let t = std::time::Instant::now();
         files.extend(crate::plots::render(&task, &result).map_err(|e| format!("plotting: {e}"))?);
+        t_plots = t.elapsed().as_secs_f64();
     }
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let t_written = t0.elapsed().as_secs_f64() - t_plots;
     let check = verify(&task, &outcome.trajectory);
     for stage in &outcome.stages {
         println!(
@@ -133,10 +142,9 @@ pub fn solve(
         );
     }
     println!(
-        "time: {:.3} s from reading the task to the results{}",
-        t_solved,
+        "time: {t_written:.3} s from reading the task to the results written{}",
         if plots {
-            format!("; plots {:.3} s", t0.elapsed().as_secs_f64() - t_solved)
+            format!(" (plots aside: rendering them took {t_plots:.3} s)")
         } else {
             String::new()
         }
