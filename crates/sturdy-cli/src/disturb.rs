@@ -1,7 +1,7 @@
 //! `sturdy disturb`: a push at an instance of disturbance and the re-plan (Eq 37), or the
 //! largest push the re-plan handles (Table I).
 
-use crate::solve::default_out;
+use crate::solve::{check_out_folder, default_out};
 use std::path::PathBuf;
 use sturdy_nlp::Backend;
 use sturdy_task::{
@@ -65,6 +65,11 @@ pub fn run(args: Args) -> Result<bool, String> {
             n - 1
         ));
     }
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&task).join("disturb"));
+    check_out_folder(&dir)?;
     let reference = match &args.reference {
         Some(path) => read_trajectory(path, &task).map_err(|e| e.to_string())?,
         None => {
@@ -109,10 +114,6 @@ pub fn run(args: Args) -> Result<bool, String> {
         }
         d.iter().map(|x| x / norm).collect()
     };
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out(&task).join("disturb"));
     if args.find_max {
         let start = args.magnitude.unwrap_or(at.rho.max(50.0));
         let found = largest_push(

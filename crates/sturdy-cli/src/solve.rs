@@ -9,6 +9,15 @@ pub(crate) fn default_out(task: &ResolvedTask) -> PathBuf {
     PathBuf::from("results").join(&task.task.name)
 }
 
+/// Fails if `dir` exists but is not a folder: called before a solve, so that results that
+/// cannot be written are found out before the work, not after it.
+pub(crate) fn check_out_folder(dir: &Path) -> Result<(), String> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!("{}: not a folder", dir.display()));
+    }
+    Ok(())
+}
+
 /// Prints the resolved schedule: one line per contact, `#` in stance, `.` in swing.
 fn print_schedule(task: &ResolvedTask) {
     let n = task.times.len();
@@ -99,10 +108,7 @@ pub fn solve(
     let backend = backend(backend_name)?;
     let task = load_task(path).map_err(|e| e.to_string())?;
     let dir = out.unwrap_or_else(|| default_out(&task));
-    // A folder that cannot take the results is found before the solve, not after it.
-    if dir.exists() && !dir.is_dir() {
-        return Err(format!("{}: not a folder", dir.display()));
-    }
+    check_out_folder(&dir)?;
     let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;
     let result = ResultFile::new(&task, &outcome);
     let mut files = vec![

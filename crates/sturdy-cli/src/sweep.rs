@@ -1,7 +1,7 @@
 //! `sturdy sweep`: the weight sweep of Fig 3, with a progress bar.
 
 use crate::plots::{double_stance, line_plot};
-use crate::solve::{backend, default_out};
+use crate::solve::{backend, check_out_folder, default_out};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use sturdy_task::{load_task, sweep_weights, write_files};
@@ -20,6 +20,8 @@ pub fn run(
     if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
         return Err(format!("--weights: {w} is not a non-negative weight"));
     }
+    let dir = out.unwrap_or_else(|| default_out(&task).join("sweep"));
+    check_out_folder(&dir)?;
     let bar = ProgressBar::new(weights.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} weights, {elapsed}")
@@ -48,7 +50,6 @@ pub fn run(
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let dir = out.unwrap_or_else(|| default_out(&task).join("sweep"));
     let mut table = String::from("weight,status,iterations,solve_time,mean_rho\n");
     for p in &sweep.points {
         let (it, time) = p
