@@ -296,7 +296,7 @@ fn check_edited(name: &str, from: &str, to: &str) -> (Option<i32>, String) {
 }
 
 #[test]
-fn nan_and_out_of_domain_numbers_are_named_where_they_stand() {
+fn bad_values_are_errors_that_name_their_place() {
     for (name, from, to, place) in [
         (
             "nan_cost",
@@ -351,6 +351,24 @@ fn nan_and_out_of_domain_numbers_are_named_where_they_stand() {
             "knots: 51",
             "knots: 100000000000",
             "knots: 100000000000 knots: at most",
+        ),
+        (
+            "twice",
+            "\"base_x\": Value(0.0)",
+            "\"base_x\": Value(0.0), \"base_x\": Value(0.5)",
+            "\"base_x\" appears twice",
+        ),
+        (
+            "world",
+            "frame: \"l_toe\"",
+            "frame: \"world\"",
+            "contacts[1].frame: \"world\" is fixed to the world",
+        ),
+        (
+            "outside_limits",
+            "\"base_x\": Value(0.0)",
+            "\"base_x\": Value(0.0), \"l_knee\": Value(-1.0)",
+            "initial.joints.l_knee: Value(-1) lies outside the coordinate's limits [-0.0873, 2.4435]",
         ),
         (
             "stance",

@@ -329,6 +329,16 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                 &frame_names,
             )
         })?;
+        if model.frames[frame].body.is_none() {
+            return Err(invalid(
+                &format!("contacts[{i}].frame"),
+                format!(
+                    "\"{}\" is fixed to the world, not carried by the robot: its contact \
+                     force would act on nothing",
+                    c.frame
+                ),
+            ));
+        }
         if !c.offset.iter().all(|x| x.is_finite()) {
             return Err(invalid(
                 &format!("contacts[{i}].offset"),
@@ -491,6 +501,28 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                         return Err(invalid(
                             &format!("{place}.joints.{name}"),
                             format!("{condition:?}: not a finite number"),
+                        ))
+                    }
+                    Condition::Value(v) if !(q_lower[index] <= v && v <= q_upper[index]) => {
+                        return Err(invalid(
+                            &format!("{place}.joints.{name}"),
+                            format!(
+                                "Value({v}) lies outside the coordinate's limits [{}, {}] (the \
+                                 URDF's, or bounds.position)",
+                                q_lower[index], q_upper[index]
+                            ),
+                        ))
+                    }
+                    Condition::Range(lo, up)
+                        if lo <= up && (up < q_lower[index] || lo > q_upper[index]) =>
+                    {
+                        return Err(invalid(
+                            &format!("{place}.joints.{name}"),
+                            format!(
+                                "Range({lo}, {up}) misses the coordinate's limits [{}, {}] (the \
+                                 URDF's, or bounds.position)",
+                                q_lower[index], q_upper[index]
+                            ),
                         ))
                     }
                     Condition::Range(lo, up) if !(lo <= up) => {

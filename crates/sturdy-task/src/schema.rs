@@ -184,6 +184,7 @@ pub enum ScheduleSpec {
     #[default]
     Always,
     /// Stance intervals per contact name (contacts not listed never touch).
+    #[serde(deserialize_with = "unique_keys")]
     Explicit(BTreeMap<String, Vec<StanceInterval>>),
     /// Generated from a gait description.
     Gait(Gait),
@@ -220,13 +221,13 @@ pub enum DynamicsForm {
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
     /// Position ranges per coordinate name, replacing the URDF's.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_keys")]
     pub position: BTreeMap<String, (f64, f64)>,
     /// Symmetric velocity limits per coordinate name, replacing the URDF's.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_keys")]
     pub velocity: BTreeMap<String, f64>,
     /// Symmetric torque limits per actuated joint, replacing the URDF's effort.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_keys")]
     pub torque: BTreeMap<String, f64>,
     /// Every torque limit times this (after the overrides).
     #[serde(default = "one")]
@@ -263,7 +264,7 @@ pub struct Conditions {
     #[serde(default)]
     pub at_rest: bool,
     /// Per coordinate name.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_keys")]
     pub joints: BTreeMap<String, Condition>,
 }
 
@@ -341,5 +342,36 @@ pub struct Pose {
     /// Time (s).
     pub time: f64,
     /// Coordinate values by name.
+    #[serde(deserialize_with = "unique_keys")]
     pub joints: BTreeMap<String, f64>,
+}
+
+/// Reads a map whose keys must each appear once: serde's maps keep the last of repeated keys
+/// without a word, and a name written twice in a task file is a typo.
+fn unique_keys<'de, D, V>(deserializer: D) -> Result<BTreeMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct Unique<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Unique<V> {
+        type Value = BTreeMap<String, V>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a map from names")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((key, value)) = map.next_entry::<String, V>()? {
+                if out.contains_key(&key) {
+                    return Err(serde::de::Error::custom(format!("\"{key}\" appears twice")));
+                }
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_map(Unique(std::marker::PhantomData))
 }
