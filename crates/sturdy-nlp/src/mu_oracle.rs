@@ -75,17 +75,46 @@ impl QualityModel {
     /// The modelled optimality error after the step for μ = σ · `avg`.
     fn quality(&self, sigma: f64) -> f64 {
         let tau = self.tau;
-        let (mut a_pr, mut a_du) = (1.0f64, 1.0f64);
-        for i in 0..self.s.len() {
-            let ds = self.ds_aff[i] + sigma * self.ds_cen[i];
-            let dz = self.dz_aff[i] + sigma * self.dz_cen[i];
-            if ds < 0.0 {
-                a_pr = a_pr.min(-tau * self.s[i] / ds);
+        // The fractions to the boundary, in lanes: a minimum does not depend on the order it is
+        // taken in, and selects instead of branches on the steps' signs let the loop run in
+        // vector registers (the result is the plain loop's, to the bit).
+        const LANES: usize = 8;
+        let (mut pr, mut du) = ([1.0f64; LANES], [1.0f64; LANES]);
+        // (Divided for every entry and then selected, and the minimum as a comparison, which
+        // is `f64::min` wherever a NaN cannot be the running minimum: what lets the compiler
+        // use vector instructions.)
+        let ratio = |x: f64, dx: f64| {
+            let r = -tau * x / dx;
+            if dx < 0.0 {
+                r
+            } else {
+                1.0
             }
-            if dz < 0.0 {
-                a_du = a_du.min(-tau * self.z[i] / dz);
+        };
+        let min = |m: f64, r: f64| if r < m { r } else { m };
+        let n = self.s.len();
+        let whole = n - n % LANES;
+        for c in (0..whole).step_by(LANES) {
+            // Slices of exactly LANES entries: one bounds check per chunk, none per lane.
+            let lanes = c..c + LANES;
+            let (s, z) = (&self.s[lanes.clone()], &self.z[lanes.clone()]);
+            let (ds_aff, ds_cen) = (&self.ds_aff[lanes.clone()], &self.ds_cen[lanes.clone()]);
+            let (dz_aff, dz_cen) = (&self.dz_aff[lanes.clone()], &self.dz_cen[lanes]);
+            for l in 0..LANES {
+                let ds = ds_aff[l] + sigma * ds_cen[l];
+                let dz = dz_aff[l] + sigma * dz_cen[l];
+                pr[l] = min(pr[l], ratio(s[l], ds));
+                du[l] = min(du[l], ratio(z[l], dz));
             }
         }
+        for i in whole..n {
+            let ds = self.ds_aff[i] + sigma * self.ds_cen[i];
+            let dz = self.dz_aff[i] + sigma * self.dz_cen[i];
+            pr[0] = min(pr[0], ratio(self.s[i], ds));
+            du[0] = min(du[0], ratio(self.z[i], dz));
+        }
+        let a_pr = pr.iter().fold(1.0f64, |a, &b| min(a, b));
+        let a_du = du.iter().fold(1.0f64, |a, &b| min(a, b));
         let mut compl = 0.0;
         for i in 0..self.s.len() {
             let ds = self.ds_aff[i] + sigma * self.ds_cen[i];
@@ -155,5 +184,72 @@ impl QualityModel {
 
     fn quality_or(&self, known: Option<f64>, sigma: f64) -> f64 {
         known.unwrap_or_else(|| self.quality(sigma))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The quality function as first written: one loop with branches. The lanes must give its
+    /// value to the bit, for any number of entries (whole chunks and a tail) and any signs.
+    fn plain_quality(m: &QualityModel, sigma: f64) -> f64 {
+        let (mut a_pr, mut a_du) = (1.0f64, 1.0f64);
+        for i in 0..m.s.len() {
+            let ds = m.ds_aff[i] + sigma * m.ds_cen[i];
+            let dz = m.dz_aff[i] + sigma * m.dz_cen[i];
+            if ds < 0.0 {
+                a_pr = a_pr.min(-m.tau * m.s[i] / ds);
+            }
+            if dz < 0.0 {
+                a_du = a_du.min(-m.tau * m.z[i] / dz);
+            }
+        }
+        let mut compl = 0.0;
+        for i in 0..m.s.len() {
+            let ds = m.ds_aff[i] + sigma * m.ds_cen[i];
+            let dz = m.dz_aff[i] + sigma * m.dz_cen[i];
+            let p = (m.s[i] + a_pr * ds) * (m.z[i] + a_du * dz);
+            compl += p * p;
+        }
+        let nz = m.s.len().max(1) as f64;
+        (1.0 - a_du).powi(2) * m.dual + (1.0 - a_pr).powi(2) * m.primal + compl / nz
+    }
+
+    #[test]
+    fn the_lanes_give_the_plain_loops_quality_to_the_bit() {
+        // A small linear congruential generator: values of both signs, some steps exactly 0.
+        let mut state = 12345u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in [0, 1, 7, 8, 9, 64, 1001] {
+            let mut m = QualityModel {
+                tau: 0.99,
+                dual: 0.3,
+                primal: 0.7,
+                avg: 0.1,
+                ..Default::default()
+            };
+            for i in 0..n {
+                m.s.push(1e-3 + next().abs());
+                m.z.push(1e-3 + next().abs());
+                let step = |x: f64| if i % 5 == 0 { 0.0 } else { x * 10.0 };
+                m.ds_aff.push(step(next()));
+                m.ds_cen.push(step(next()));
+                m.dz_aff.push(step(next()));
+                m.dz_cen.push(step(next()));
+            }
+            for sigma in [0.0, 1e-3, 0.5, 1.0, 7.0] {
+                assert_eq!(
+                    m.quality(sigma).to_bits(),
+                    plain_quality(&m, sigma).to_bits(),
+                    "n = {n}, σ = {sigma}"
+                );
+            }
+        }
     }
 }
