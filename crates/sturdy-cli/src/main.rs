@@ -1,5 +1,9 @@
 //! The `sturdy` command line.
 
+// The arguments' doc comments are clap's help text, shown as written: `results/<task name>`
+// there is a placeholder, not an HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
+
 mod disturb;
 mod inspect;
 mod plots;
