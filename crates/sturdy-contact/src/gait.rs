@@ -80,6 +80,9 @@ pub enum GaitError {
         /// Its value.
         value: f64,
     },
+    /// No step.
+    #[error("a gait needs at least one step (to stand, use the schedule `Always`)")]
+    NoSteps,
     /// The last foot-flat comes after the end of the task.
     #[error(
         "the gait ends at {end:.3} s (last foot-flat), after the task's duration {duration:.3} s"
@@ -115,9 +118,18 @@ impl Gait {
                 return Err(GaitError::NotPositive { name, value });
             }
         }
+        if self.steps == 0 {
+            return Err(GaitError::NoSteps);
+        }
         let t = self.step_time;
+        // The last foot-flat, as the loop below reaches it: checked first, so that a gait far
+        // longer than the task (a typo in `steps`) is not laid out step by step.
+        let last = self.start + (self.steps - 1) as f64 * t;
+        let end = last + (1.0 - self.double_stance) * t + self.foot_flat * t;
+        if end > duration + 1e-9 {
+            return Err(GaitError::TooLong { end, duration });
+        }
         let mut out = Vec::new();
-        let mut end_all = 0.0f64;
         for (f, foot) in self.feet.iter().enumerate() {
             let (mut heel, mut toe) = (Vec::new(), Vec::new());
             // Since when the heel and the toe are down.
@@ -137,7 +149,6 @@ impl Gait {
                 heel_down = strike;
                 toe_down = strike + self.foot_flat * t;
             }
-            end_all = end_all.max(toe_down);
             heel.push(StanceInterval {
                 start: heel_down,
                 end: duration,
@@ -148,12 +159,6 @@ impl Gait {
             });
             out.push((foot.heel.clone(), heel));
             out.push((foot.toe.clone(), toe));
-        }
-        if end_all > duration + 1e-9 {
-            return Err(GaitError::TooLong {
-                end: end_all,
-                duration,
-            });
         }
         Ok(out)
     }
@@ -266,6 +271,16 @@ mod tests {
             assert!((0..4).any(|c| s.in_stance(c, k)), "flight at knot {k}");
         }
         assert_eq!(s.phases(1).len(), 4);
+    }
+
+    #[test]
+    fn a_gait_without_steps_or_with_far_too_many_is_an_error_at_once() {
+        let mut g = walk();
+        g.steps = 0;
+        assert_eq!(g.intervals(3.0), Err(GaitError::NoSteps));
+        // A trillion steps: refused before any is laid out (this would not return otherwise).
+        g.steps = 1_000_000_000_000;
+        assert!(matches!(g.intervals(3.0), Err(GaitError::TooLong { .. })));
     }
 
     #[test]
