@@ -418,3 +418,54 @@ fn an_output_path_that_is_a_file_is_an_error_before_the_solve() {
     assert!(!out.contains("iterations"), "solved first: {out}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
 }
+
+/// Ctrl-C (SIGINT) during a solve: the solve ends at its next iteration, its last iterate is
+/// written with the status `UserStop`, and the exit code is 130, as for a run ended by Ctrl-C.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_ends_the_solve_and_still_writes_its_last_iterate() {
+    let dir = scratch("interrupted");
+    // A tolerance no solve reaches and no acceptable stop: only the interrupt ends it.
+    let path = edited_task(&dir, |t| {
+        t.replace(
+            "mu_init: 1.0,",
+            "mu_init: 1.0, tol: 1e-30, acceptable_iter: 0, max_iter: 1000000,",
+        )
+    });
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sturdy"))
+        .args(["solve", path.to_str().unwrap(), "--no-plots", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("the solve did not stop within 60 s of SIGINT");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let output = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr),
+    );
+    assert_eq!(status.code(), Some(130), "{stdout}\n{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(stdout.contains("UserStop after"), "{stdout}");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["stages"][0]["status"], "UserStop", "{result}");
+}

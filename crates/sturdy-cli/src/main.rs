@@ -122,6 +122,19 @@ fn main() -> ExitCode {
         .format_target(false)
         .format_timestamp(None)
         .init();
+    // Ctrl-C once: every solve ends at its next iteration (status UserStop) and the results
+    // reached so far are written; twice: quit at once.
+    if let Err(e) = ctrlc::set_handler(|| {
+        if sturdy_nlp::stop_requested() {
+            std::process::exit(130);
+        }
+        eprintln!(
+            "interrupted: the solves stop at their next iteration (Ctrl-C again to quit now)"
+        );
+        sturdy_nlp::request_stop();
+    }) {
+        log::warn!("no Ctrl-C handler ({e}): Ctrl-C ends the run without results");
+    }
     let result = match cli.command {
         Command::Inspect { urdf, base } => inspect::run(&urdf, base.into()).map(|()| true),
         Command::Solve {
@@ -139,6 +152,14 @@ fn main() -> ExitCode {
         Command::Disturb(args) => disturb::run(args),
         Command::Check { task, export } => solve::check(&task, export.as_deref()).map(|()| true),
     };
+    if sturdy_nlp::stop_requested() {
+        // What was reached is written (or the error says why not); 130 as a shell reports a
+        // run ended by Ctrl-C.
+        if let Err(message) = result {
+            eprintln!("error: {message}");
+        }
+        return ExitCode::from(130);
+    }
     match result {
         Ok(true) => ExitCode::SUCCESS,
         // A solve that did not converge: its results are written, the exit code says so.

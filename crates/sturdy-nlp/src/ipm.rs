@@ -43,7 +43,8 @@ pub enum Status {
     EvaluationError,
     /// The KKT matrix could not be factored with any regularisation.
     LinearAlgebraError,
-    /// The iteration callback asked to stop.
+    /// The iteration callback asked to stop, or a stop was requested
+    /// ([`crate::request_stop`], the command line's Ctrl-C).
     UserStop,
     /// An option lies outside its domain ([`Options::validate`]; IPOPT's `Invalid_Option`).
     InvalidOption,
@@ -865,6 +866,13 @@ pub(crate) fn solve_inner(
             }
         } else {
             acceptable_count = 0;
+        }
+        if crate::interrupt::stop_requested() {
+            if depth == 0 {
+                log::warn!("stop requested: the solve ends at iteration {iter}");
+            }
+            status = Status::UserStop;
+            break;
         }
         if iter >= options.max_iter {
             status = Status::MaxIterations;

@@ -26,6 +26,7 @@ mod backend;
 mod barrier;
 mod constants;
 mod curvature;
+mod interrupt;
 mod ipm;
 mod kkt;
 mod line_search;
@@ -38,6 +39,7 @@ mod restoration;
 mod scaled;
 
 pub use backend::{solve_with_backend, Backend};
+pub use interrupt::{clear_stop_request, request_stop, stop_requested};
 pub use ipm::{solve, solve_with, Iterate, Solution, Stats, Status, WarmStart};
 pub use kkt::{Factorization, Inertia, KktError, KktSolver};
 pub use options::{InvalidOption, MuGlobalization, MuOracle, MuStrategy, Options};
