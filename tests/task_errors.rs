@@ -338,7 +338,7 @@ fn bad_values_are_errors_that_name_their_place() {
             "mu_init",
             "mu_init: 1.0",
             "mu_init: 0.0",
-            "solver.mu_init: 0 must be positive",
+            "solver.mu_init: 0 must be a positive number",
         ),
         (
             "pivtol",

@@ -154,6 +154,47 @@ impl InvalidOption {
     }
 }
 
+/// The set an option's value must lie in (NaN lies in none).
+#[derive(Clone, Copy)]
+enum Domain {
+    /// `x > 0`, infinity included (a tolerance or a limit that can be switched off).
+    Positive,
+    /// `0 < x < ∞`.
+    PositiveNumber,
+    /// `x >= 0`, infinity included.
+    NonNegative,
+    /// `0 <= x < ∞`.
+    NonNegativeNumber,
+    /// `0 < x <= 0.5` (a fraction of a bound gap: at most half of it).
+    UpToHalf,
+    /// `0 < x < 1`.
+    Fraction,
+}
+
+impl Domain {
+    fn holds(self, x: f64) -> bool {
+        match self {
+            Domain::Positive => x > 0.0,
+            Domain::PositiveNumber => x > 0.0 && x.is_finite(),
+            Domain::NonNegative => x >= 0.0,
+            Domain::NonNegativeNumber => x >= 0.0 && x.is_finite(),
+            Domain::UpToHalf => x > 0.0 && x <= 0.5,
+            Domain::Fraction => x > 0.0 && x < 1.0,
+        }
+    }
+
+    fn words(self) -> &'static str {
+        match self {
+            Domain::Positive => "positive",
+            Domain::PositiveNumber => "a positive number",
+            Domain::NonNegative => "non-negative",
+            Domain::NonNegativeNumber => "a non-negative number",
+            Domain::UpToHalf => "in (0, 0.5]",
+            Domain::Fraction => "in (0, 1)",
+        }
+    }
+}
+
 impl Options {
     /// Checks every numeric option against its domain (IPOPT's, where it has the option):
     /// NaN fails every test. [`crate::solve`] runs it first and ends with
@@ -163,138 +204,58 @@ impl Options {
     /// use sturdy_nlp::Options;
     /// let options = Options { mu_init: 0.0, ..Options::default() };
     /// let err = options.validate().unwrap_err();
-    /// assert_eq!(err.to_string(), "mu_init: 0 must be positive");
+    /// assert_eq!(err.to_string(), "mu_init: 0 must be a positive number");
     /// ```
     pub fn validate(&self) -> Result<(), InvalidOption> {
-        const POSITIVE: &str = "positive";
-        const NON_NEGATIVE: &str = "non-negative";
-        const FRACTION: &str = "in (0, 1)";
-        let positive = |x: f64| x > 0.0 && !x.is_nan();
-        let non_negative = |x: f64| x >= 0.0 && x.is_finite();
-        let fraction = |x: f64| x > 0.0 && x < 1.0;
-        let checks: [(&'static str, f64, bool, &'static str); 20] = [
-            (
-                "tol",
-                self.tol,
-                positive(self.tol) && self.tol.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "acceptable_tol",
-                self.acceptable_tol,
-                positive(self.acceptable_tol),
-                POSITIVE,
-            ),
-            (
-                "max_wall_time",
-                self.max_wall_time,
-                positive(self.max_wall_time),
-                POSITIVE,
-            ),
-            (
-                "mu_init",
-                self.mu_init,
-                positive(self.mu_init) && self.mu_init.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "bound_push",
-                self.bound_push,
-                positive(self.bound_push) && self.bound_push.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "bound_frac",
-                self.bound_frac,
-                self.bound_frac > 0.0 && self.bound_frac <= 0.5,
-                "in (0, 0.5]",
-            ),
-            (
-                "bound_mult_init_val",
-                self.bound_mult_init_val,
-                positive(self.bound_mult_init_val) && self.bound_mult_init_val.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "constr_mult_init_max",
-                self.constr_mult_init_max,
-                self.constr_mult_init_max >= 0.0,
-                NON_NEGATIVE,
-            ),
-            (
-                "constr_mult_reset_threshold",
-                self.constr_mult_reset_threshold,
-                self.constr_mult_reset_threshold >= 0.0,
-                NON_NEGATIVE,
-            ),
-            (
-                "warm_start_bound_push",
-                self.warm_start_bound_push,
-                self.warm_start_bound_push > 0.0 && self.warm_start_bound_push <= 0.5,
-                "in (0, 0.5]",
-            ),
-            (
-                "warm_start_mult_bound_push",
-                self.warm_start_mult_bound_push,
-                positive(self.warm_start_mult_bound_push)
-                    && self.warm_start_mult_bound_push.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "nlp_scaling_max_gradient",
-                self.nlp_scaling_max_gradient,
-                positive(self.nlp_scaling_max_gradient),
-                POSITIVE,
-            ),
-            (
-                "neg_curv_test_tol",
-                self.neg_curv_test_tol,
-                non_negative(self.neg_curv_test_tol),
-                NON_NEGATIVE,
-            ),
-            ("pivtol", self.pivtol, fraction(self.pivtol), FRACTION),
-            (
-                "pivtolmax",
-                self.pivtolmax,
-                fraction(self.pivtolmax) && self.pivtolmax >= self.pivtol,
-                "in [pivtol, 1)",
-            ),
-            (
-                "mu_min",
-                self.mu_min,
-                positive(self.mu_min) && self.mu_min.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "sigma_max",
-                self.sigma_max,
-                positive(self.sigma_max) && self.sigma_max.is_finite(),
-                POSITIVE,
-            ),
-            (
-                "sigma_min",
-                self.sigma_min,
-                non_negative(self.sigma_min) && self.sigma_min <= self.sigma_max,
-                "in [0, sigma_max]",
-            ),
-            (
-                "adaptive_mu_kkterror_red_fact",
-                self.adaptive_mu_kkterror_red_fact,
-                fraction(self.adaptive_mu_kkterror_red_fact),
-                FRACTION,
-            ),
-            (
-                "adaptive_mu_monotone_init_factor",
-                self.adaptive_mu_monotone_init_factor,
-                positive(self.adaptive_mu_monotone_init_factor)
-                    && self.adaptive_mu_monotone_init_factor.is_finite(),
-                POSITIVE,
-            ),
+        use Domain::*;
+        // One option a line (rustfmt would split the long ones over five).
+        #[rustfmt::skip]
+        let table = [
+            ("tol", self.tol, PositiveNumber),
+            ("acceptable_tol", self.acceptable_tol, Positive),
+            ("max_wall_time", self.max_wall_time, Positive),
+            ("mu_init", self.mu_init, PositiveNumber),
+            ("bound_push", self.bound_push, PositiveNumber),
+            ("bound_frac", self.bound_frac, UpToHalf),
+            ("bound_mult_init_val", self.bound_mult_init_val, PositiveNumber),
+            ("constr_mult_init_max", self.constr_mult_init_max, NonNegative),
+            ("constr_mult_reset_threshold", self.constr_mult_reset_threshold, NonNegative),
+            // The push and the fraction of a warm start at once: `bound_frac`'s domain.
+            ("warm_start_bound_push", self.warm_start_bound_push, UpToHalf),
+            ("warm_start_mult_bound_push", self.warm_start_mult_bound_push, PositiveNumber),
+            ("nlp_scaling_max_gradient", self.nlp_scaling_max_gradient, Positive),
+            ("neg_curv_test_tol", self.neg_curv_test_tol, NonNegativeNumber),
+            ("pivtol", self.pivtol, Fraction),
+            ("pivtolmax", self.pivtolmax, Fraction),
+            ("mu_min", self.mu_min, PositiveNumber),
+            ("sigma_max", self.sigma_max, PositiveNumber),
+            ("sigma_min", self.sigma_min, NonNegativeNumber),
+            ("adaptive_mu_kkterror_red_fact", self.adaptive_mu_kkterror_red_fact, Fraction),
+            ("adaptive_mu_monotone_init_factor", self.adaptive_mu_monotone_init_factor, PositiveNumber),
         ];
-        match checks.into_iter().find(|&(_, _, ok, _)| !ok) {
-            Some((name, value, _, must)) => Err(InvalidOption { name, value, must }),
-            None => Ok(()),
+        if let Some(&(name, value, domain)) = table.iter().find(|(_, x, d)| !d.holds(*x)) {
+            return Err(InvalidOption {
+                name,
+                value,
+                must: domain.words(),
+            });
         }
+        // Options whose domain depends on another.
+        if self.pivtolmax < self.pivtol {
+            return Err(InvalidOption {
+                name: "pivtolmax",
+                value: self.pivtolmax,
+                must: "at least pivtol",
+            });
+        }
+        if self.sigma_min > self.sigma_max {
+            return Err(InvalidOption {
+                name: "sigma_min",
+                value: self.sigma_min,
+                must: "at most sigma_max",
+            });
+        }
+        Ok(())
     }
 }
 
