@@ -57,6 +57,24 @@ fn solve_and_check(name: &str) -> (ResolvedTask, Trajectory) {
         "{name}: limits {v:?}"
     );
     assert!(v.conditions < 1e-6, "{name}: conditions {:e}", v.conditions);
+    // What a robot needs beyond the thesis's rows: stance points that stand still, swing
+    // points above the clearance away from lift-off and touch-down, a final rest that holds.
+    assert!(
+        v.stance_velocity < 1e-4,
+        "{name}: stance speed {:e} m/s",
+        v.stance_velocity
+    );
+    assert!(
+        v.clearance < 1e-6,
+        "{name}: clearance shortfall {:e}",
+        v.clearance
+    );
+    assert!(
+        v.equilibrium < 1e-6,
+        "{name}: final |a| {:e}",
+        v.equilibrium
+    );
+    println!("{name}: roughness {:.3} ({})", v.roughness, v.roughest);
     (task, out.trajectory)
 }
 

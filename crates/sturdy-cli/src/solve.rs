@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 use sturdy_nlp::Backend;
-use sturdy_task::{load_task, solve_task_with, verify, write_files, ResolvedTask, ResultFile};
+use sturdy_task::{load_task, solve_task_with, write_files, ResolvedTask, ResultFile};
 
 /// The default output folder of a task: `results/<task name>`.
 pub(crate) fn default_out(task: &ResolvedTask) -> PathBuf {
@@ -128,7 +128,6 @@ pub fn solve(
     }
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     let t_written = t0.elapsed().as_secs_f64() - t_plots;
-    let check = verify(&task, &outcome.trajectory);
     for stage in &outcome.stages {
         println!(
             "{} [{}]: {} after {} iterations, objective {:.6e}, constraint violation {:.1e}; set-up {:.3} s, solve {:.3} s (evaluations {:.3} s, linear algebra {:.3} s: {} factorisations {:.3} s, {} solves)",
@@ -177,10 +176,17 @@ pub fn solve(
             r.rho_exact.iter().cloned().fold(f64::INFINITY, f64::min),
         );
     }
-    println!("check (f64 dynamics): {}", check.summary());
+    println!("check (f64 dynamics): {}", result.check.items.summary());
+    if !result.check.passed() {
+        println!(
+            "check FAILED: {} (status {})",
+            result.check.failed_summary(),
+            result.status
+        );
+    }
     println!("results in {}:", dir.display());
     for w in &written {
         println!("  {}", w.display());
     }
-    Ok(outcome.converged())
+    Ok(outcome.converged() && result.check.passed())
 }

@@ -3,7 +3,7 @@
 use crate::point::ContactPoint;
 use sturdy_dynamics::{
     aba_with_external_forces, forward_kinematics, forward_kinematics_motion, frame_acceleration,
-    frame_placement, frame_velocity, rnea_with_external_forces, Data,
+    frame_jacobian, frame_placement, frame_velocity, rnea_with_external_forces, Data,
 };
 use sturdy_model::Model;
 use sturdy_spatial::{Force, Real, Vec3};
@@ -147,6 +147,43 @@ pub fn contact_velocities<T: Real>(
             m.lin + m.ang.cross(&o)
         })
         .collect()
+}
+
+/// The world rows `rows` (0 = x, 1 = y, 2 = z) of each contact point's Jacobian at `q`,
+/// row-major: row `c · rows.len() + i` holds `∂p_c[rows[i]] / ∂q̇` (`nv` columns). A point at
+/// offset `r` (world) from its frame's origin moves with `v_o + ω × r`, so its rows are the
+/// frame's linear rows minus `[r]× J_ω`.
+pub fn contact_jacobians<T: Real>(
+    model: &Model,
+    data: &mut Data<T>,
+    contacts: &[ContactPoint],
+    q: &[T],
+    rows: &[usize],
+) -> Vec<T> {
+    let nv = model.nv;
+    forward_kinematics(model, data, q);
+    let mut frame = vec![T::zero(); 6 * nv];
+    let mut out = Vec::with_capacity(contacts.len() * rows.len() * nv);
+    for point in contacts {
+        frame_jacobian(model, data, point.frame, &mut frame);
+        let x = frame_placement(model, data, point.frame);
+        let r = x.rot.mul_vec(&offset_of(point));
+        let (rx, ry, rz) = (r.x(), r.y(), r.z());
+        let jw = |axis: usize, col: usize| frame[(3 + axis) * nv + col];
+        for &row in rows {
+            for col in 0..nv {
+                let lin = frame[row * nv + col];
+                // (ω × r) = −[r]× ω, row by row.
+                let turn = match row {
+                    0 => rz * jw(1, col) - ry * jw(2, col),
+                    1 => rx * jw(2, col) - rz * jw(0, col),
+                    _ => ry * jw(0, col) - rx * jw(1, col),
+                };
+                out.push(lin + turn);
+            }
+        }
+    }
+    out
 }
 
 /// World accelerations of the contact points at `(q, v, a)` (3 components each): the frame

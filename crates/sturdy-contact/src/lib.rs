@@ -9,15 +9,16 @@
 //!   [`Gait`] (human heel-strike / foot-flat / heel-off / toe-off sequence);
 //! - [`friction_cone`]: the rows `A_λ λ <= 0` of Eq 8 (a linearised pyramid in 3D);
 //! - [`contact_dynamics_residual`]: `RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c` (Eq 1 without κ);
-//! - [`contact_positions`]: world positions of the contact points (Eq 7).
+//! - [`contact_positions`], [`contact_velocities`], [`contact_jacobians`]: the contact points'
+//!   world positions (Eq 7), velocities and Jacobians.
 
 mod dynamics;
 mod gait;
 mod point;
 
 pub use dynamics::{
-    contact_accelerations, contact_dynamics_residual, contact_forward_dynamics, contact_positions,
-    contact_velocities, friction_cone,
+    contact_accelerations, contact_dynamics_residual, contact_forward_dynamics, contact_jacobians,
+    contact_positions, contact_velocities, friction_cone,
 };
 pub use gait::{Foot, Gait, GaitError, Schedule, StanceInterval};
 pub use point::{force_axes, force_dim, ContactPoint};

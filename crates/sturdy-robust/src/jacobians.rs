@@ -1,8 +1,8 @@
 //! The Jacobians of Eq 12: the contact points' `J_λ` and the centre of mass's `J_com`, in the
 //! components that forces have in the model (x, z planar; x, y, z in 3D).
 
-use sturdy_contact::{contact_positions, force_dim, ContactPoint};
-use sturdy_dynamics::{com_jacobian, forward_kinematics, frame_jacobian, Data};
+use sturdy_contact::{contact_jacobians, force_dim, ContactPoint};
+use sturdy_dynamics::{com_jacobian, Data};
 use sturdy_model::Model;
 use sturdy_spatial::Real;
 
@@ -33,9 +33,8 @@ fn kept_rows(dim: usize) -> &'static [usize] {
     }
 }
 
-/// `J_λ` of every contact point and `J_com` at `q`. A point at offset `r` (world) from its
-/// frame's origin moves with `v_o + ω × r`, so its rows are the frame's linear rows minus
-/// `[r]× J_ω`.
+/// `J_λ` of every contact point ([`contact_jacobians`] in the force's rows) and `J_com` at
+/// `q`.
 pub fn force_jacobians<T: Real>(
     model: &Model,
     data: &mut Data<T>,
@@ -44,36 +43,7 @@ pub fn force_jacobians<T: Real>(
 ) -> ForceJacobians<T> {
     let (nv, dim) = (model.nv, force_dim(model));
     let rows = kept_rows(dim);
-    forward_kinematics(model, data, q);
-    let points = contact_positions(model, data, contacts, q);
-    let origins: Vec<ContactPoint> = contacts
-        .iter()
-        .map(|c| ContactPoint {
-            offset: [0.0; 3],
-            ..c.clone()
-        })
-        .collect();
-    let origins = contact_positions(model, data, &origins, q);
-    let mut frame = vec![T::zero(); 6 * nv];
-    let mut jc = Vec::with_capacity(contacts.len() * dim * nv);
-    for (c, point) in contacts.iter().enumerate() {
-        frame_jacobian(model, data, point.frame, &mut frame);
-        let r = points[c] - origins[c];
-        let (rx, ry, rz) = (r.x(), r.y(), r.z());
-        let jw = |axis: usize, col: usize| frame[(3 + axis) * nv + col];
-        for &row in rows {
-            for col in 0..nv {
-                let lin = frame[row * nv + col];
-                // (ω × r) = −[r]× ω, row by row.
-                let turn = match row {
-                    0 => rz * jw(1, col) - ry * jw(2, col),
-                    1 => rx * jw(2, col) - rz * jw(0, col),
-                    _ => ry * jw(0, col) - rx * jw(1, col),
-                };
-                jc.push(lin + turn);
-            }
-        }
-    }
+    let jc = contact_jacobians(model, data, contacts, q, rows);
     let mut com3 = vec![T::zero(); 3 * nv];
     com_jacobian(model, data, q, &mut com3);
     let com = rows

@@ -44,7 +44,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         schedule: ScheduleSpec::Always,
         scheme: Default::default(),
         dynamics: Default::default(),
+        contact_rows: None,
         bounds: Default::default(),
+        swing: Default::default(),
         initial: Conditions {
             at_rest: true,
             joints: BTreeMap::from([("base_x".to_string(), Condition::Value(0.0))]),

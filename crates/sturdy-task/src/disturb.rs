@@ -146,6 +146,7 @@ fn guess_from(
         lambda: slice(&reference.lambda),
         midpoints: None,
         robust: None,
+        correction: None,
     };
     if let Some(spec) = &sub.task.robustness {
         g.robust = Some(match &reference.robust {

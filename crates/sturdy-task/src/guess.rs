@@ -24,6 +24,9 @@ pub struct Trajectory {
     pub midpoints: Option<Box<Trajectory>>,
     /// The robustness term's variables, where the task has one.
     pub robust: Option<RobustKnots>,
+    /// [`crate::ContactRows::Stabilized`]: the correction `μ` of each interval's q defect
+    /// (one row per knot, the last unused), in the order of the held components.
+    pub correction: Option<Vec<Vec<f64>>>,
 }
 
 /// The robustness term's variables per knot (Eq 28 and the slack of Eq 30).
@@ -128,5 +131,6 @@ fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
         lambda,
         midpoints: None,
         robust: None,
+        correction: None,
     }
 }

@@ -42,8 +42,8 @@ pub use resolve::{
     load_task, parse_task, resolve, MaximisePush, Replan, ResolvedCondition, ResolvedTask,
 };
 pub use results::{
-    read_trajectory, write_files, Columns, Named, ResolvedBounds, ResultFile, RobotInfo,
-    RobustnessColumns,
+    read_trajectory, write_files, CheckReport, Columns, Named, ResolvedBounds, ResultFile,
+    RobotInfo, RobustnessColumns,
 };
 pub use schema::*;
 pub use solve::{
@@ -52,4 +52,4 @@ pub use solve::{
 };
 pub use sweep::{sweep_weights, Sweep, SweepPoint};
 pub use transcribe::{transcribe, Blocks, PointBlocks, RobustBlocks};
-pub use verify::{verify, Verification};
+pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};

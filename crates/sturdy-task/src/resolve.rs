@@ -1,7 +1,7 @@
 //! Reading a task file and resolving its names against the robot: the [`ResolvedTask`].
 
 use crate::error::{closest, TaskError};
-use crate::schema::{Base, Condition, Conditions, ScheduleSpec, Task};
+use crate::schema::{Base, Condition, Conditions, ContactRows, ScheduleSpec, Scheme, Task};
 use std::path::{Path, PathBuf};
 use sturdy_contact::{ContactPoint, Schedule, StanceInterval};
 use sturdy_model::{load_urdf_file, FloatingBase, Model, ModelOptions};
@@ -102,6 +102,40 @@ impl ResolvedTask {
     /// The time step between knots `k` and `k + 1`.
     pub fn h(&self, k: usize) -> f64 {
         self.times[k + 1] - self.times[k]
+    }
+    /// How the stance points are held: the task's choice, or [`ContactRows::Stabilized`]
+    /// under the trapezoidal schemes and [`ContactRows::Position`] under Hermite-Simpson.
+    pub fn contact_rows(&self) -> ContactRows {
+        self.task.contact_rows.unwrap_or(match self.task.scheme {
+            Scheme::HermiteSimpson => ContactRows::Position,
+            _ => ContactRows::Stabilized,
+        })
+    }
+    /// The least height of contact `c` at knot `k` ([`crate::schema::Swing`]): `None` in
+    /// stance, 0 at a lift-off or touch-down knot (a swing knot next to a stance knot), the
+    /// clearance (or the apex profile, where higher) at the other swing knots.
+    pub fn swing_height(&self, c: usize, k: usize) -> Option<f64> {
+        let n = self.times.len();
+        let stance = |k: usize| self.schedule.in_stance(c, k);
+        if stance(k) {
+            return None;
+        }
+        let next_to_stance = (k > 0 && stance(k - 1)) || (k + 1 < n && stance(k + 1));
+        if next_to_stance {
+            return Some(0.0);
+        }
+        let swing = &self.task.swing;
+        // The swing phase around k: from the last stance knot before it to the first after.
+        let before = (0..k).rev().find(|&j| stance(j));
+        let after = (k + 1..n).find(|&j| stance(j));
+        let apex = match (before, after) {
+            (Some(b), Some(a)) => {
+                let s = (self.times[k] - self.times[b]) / (self.times[a] - self.times[b]);
+                swing.apex * 4.0 * s * (1.0 - s)
+            }
+            _ => 0.0,
+        };
+        Some(swing.clearance.max(apex))
     }
 }
 
@@ -258,6 +292,22 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             "friction",
             format!("{} must be positive", task.friction),
         ));
+    }
+    if task.scheme == Scheme::HermiteSimpson && task.contact_rows == Some(ContactRows::Stabilized) {
+        return Err(invalid(
+            "contact_rows",
+            "Stabilized needs a trapezoidal scheme (Hermite-Simpson holds the points at its \
+             midpoints instead: use Position)"
+                .into(),
+        ));
+    }
+    for (field, value) in [
+        ("swing.clearance", task.swing.clearance),
+        ("swing.apex", task.swing.apex),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(invalid(field, format!("{value} m must be non-negative")));
+        }
     }
     let times: Vec<f64> = match &task.time_steps {
         None => (0..task.knots)

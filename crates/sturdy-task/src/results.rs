@@ -109,8 +109,13 @@ pub struct ResultFile {
     pub stance: Named<Vec<bool>>,
     /// Resolved bounds.
     pub bounds: ResolvedBounds,
-    /// Final status (of the last stage).
+    /// Final status: the last stage's, or `CheckFailed` where the solver converged to a
+    /// trajectory that fails the independent check ([`ResultFile::check`] says which item).
     pub status: String,
+    /// The independent f64 check of the trajectory ([`crate::verify`]) against
+    /// [`crate::LIMITS`] (re-plans: without the roughness, a push at one knot is a spike).
+    #[serde(default)]
+    pub check: CheckReport,
     /// Per solver stage.
     pub stages: Vec<StageReport>,
     /// The trajectory (the last iterate, whatever the status).
@@ -121,6 +126,40 @@ pub struct ResultFile {
     /// Tasks with a robustness term: ρ, the slack and the SUF per knot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robustness: Option<RobustnessColumns>,
+}
+
+/// What the independent check found.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CheckReport {
+    /// Every item.
+    pub items: crate::Verification,
+    /// The items beyond their limits (empty: passed).
+    pub failed: Vec<crate::CheckFailure>,
+}
+
+impl CheckReport {
+    /// Checks `tr` for `task` ([`crate::LIMITS`]; without the roughness for a re-plan).
+    pub fn new(task: &ResolvedTask, tr: &Trajectory) -> Self {
+        let items = crate::verify(task, tr);
+        let limits = crate::Limits {
+            roughness: crate::LIMITS.roughness.filter(|_| task.replan.is_none()),
+            ..crate::LIMITS
+        };
+        let failed = items.failures(&limits);
+        CheckReport { items, failed }
+    }
+    /// Whether every item is within its limit.
+    pub fn passed(&self) -> bool {
+        self.failed.is_empty()
+    }
+    /// `"stance_velocity 1.7e-1 > 1.0e-4, ..."`.
+    pub fn failed_summary(&self) -> String {
+        self.failed
+            .iter()
+            .map(|f| format!("{} {:.1e} > {:.1e}", f.check, f.value, f.limit))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
 }
 
 /// The robustness of the trajectory per knot.
@@ -204,6 +243,7 @@ impl ResultFile {
     /// The result file of a solved (or failed) task.
     pub fn new(task: &ResolvedTask, outcome: &Outcome) -> ResultFile {
         let tr = &outcome.trajectory;
+        let check = CheckReport::new(task, tr);
         ResultFile {
             format: "sturdy-result-1".into(),
             task_file: task.path.display().to_string(),
@@ -251,7 +291,12 @@ impl ResultFile {
                         .collect(),
                 ),
             },
-            status: format!("{:?}", outcome.status),
+            status: if outcome.converged() && !check.passed() {
+                "CheckFailed".into()
+            } else {
+                format!("{:?}", outcome.status)
+            },
+            check,
             stages: outcome.stages.clone(),
             trajectory: named_columns(task, tr),
             midpoints: tr.midpoints.as_ref().map(|m| named_columns(task, m)),
@@ -388,5 +433,6 @@ pub fn read_trajectory(path: &Path, task: &ResolvedTask) -> Result<Trajectory, T
         lambda: rows(&r.trajectory.lambda, &task.lambda_names(), "lambda")?,
         midpoints: None,
         robust: None,
+        correction: None,
     })
 }

@@ -36,9 +36,16 @@ pub struct Task {
     /// Dynamics formulation.
     #[serde(default)]
     pub dynamics: DynamicsForm,
+    /// How a stance point is kept in place ([`ContactRows`]; default `Stabilized` under the
+    /// trapezoidal schemes, `Position` under Hermite-Simpson).
+    #[serde(default)]
+    pub contact_rows: Option<ContactRows>,
     /// Limits beyond (or instead of) the URDF's.
     #[serde(default)]
     pub bounds: Bounds,
+    /// How far swing points stay above the ground.
+    #[serde(default)]
+    pub swing: Swing,
     /// Conditions at the first knot.
     #[serde(default)]
     pub initial: Conditions,
@@ -206,6 +213,21 @@ pub enum Scheme {
     HermiteSimpson,
 }
 
+/// How the stance points are held (Sec II-B).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ContactRows {
+    /// The thesis's position rows alone: each stance point's height is 0 and its place is held
+    /// from knot to knot. Under the trapezoidal rule its velocity then alternates in sign from
+    /// knot to knot (the rule's ringing on index-3 constraints), and so do its forces.
+    Position,
+    /// The position rows, zero stance-point velocities at every stance knot, and a correction
+    /// `Gᵀμ` along the held directions in each stance interval's q defect (Gear, Gupta and
+    /// Leimkuhler's stabilisation, J. Comput. Appl. Math. 12, 1985): positions and velocities
+    /// both exact at the knots, without over-determining the motion (μ is 0 for the exact
+    /// trajectory and of the order of the scheme's error otherwise). Trapezoidal schemes only.
+    Stabilized,
+}
+
 /// How the dynamics enter.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum DynamicsForm {
@@ -256,6 +278,34 @@ impl Default for Bounds {
     }
 }
 
+/// The height a contact point keeps above the ground while it swings: at every swing knot
+/// but its lift-off and touch-down knots (the swing knots next to a stance knot, where it only
+/// stays above the ground), at least `clearance`, and `apex · 4s(1 − s)` where `s ∈ (0, 1)` is
+/// the knot's place in its swing phase when that is higher (0: no apex).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Swing {
+    /// Least height (m) over the ground.
+    #[serde(default = "default_clearance")]
+    pub clearance: f64,
+    /// Height (m) asked for in the middle of a swing phase.
+    #[serde(default)]
+    pub apex: f64,
+}
+
+fn default_clearance() -> f64 {
+    0.005
+}
+
+impl Default for Swing {
+    fn default() -> Self {
+        Swing {
+            clearance: default_clearance(),
+            apex: 0.0,
+        }
+    }
+}
+
 /// Conditions at the first or last knot.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -294,6 +344,14 @@ pub struct Costs {
     /// `w_a`: generalised accelerations (regularisation).
     #[serde(default)]
     pub acceleration: f64,
+    /// Weight of the torques' change from knot to knot, `Σ_k (h_k / T) ‖u_{k+1} − u_k‖²` (per
+    /// (N m)²): damps the knot-to-knot zig-zag that the trapezoidal rule cannot see (it only
+    /// integrates `a_k + a_{k+1}`).
+    #[serde(default)]
+    pub torque_rate: f64,
+    /// The same for the contact forces over the intervals a contact spends in stance (per N²).
+    #[serde(default)]
+    pub force_rate: f64,
     /// Tracking of coordinate targets.
     #[serde(default)]
     pub track: Vec<Track>,
@@ -305,6 +363,8 @@ impl Default for Costs {
             torque: 1.0,
             force: 0.0,
             acceleration: 0.0,
+            torque_rate: 0.0,
+            force_rate: 0.0,
             track: Vec::new(),
         }
     }

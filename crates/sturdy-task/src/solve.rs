@@ -107,6 +107,7 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
             lambda: get(m.lambda, n - 1),
             midpoints: None,
             robust: None,
+            correction: None,
         })
     });
     let robust = blocks.robust.map(|rb| crate::guess::RobustKnots {
@@ -123,6 +124,7 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
         u: get(blocks.knot.u, n),
         lambda: get(blocks.knot.lambda, n),
         midpoints,
+        correction: blocks.correction.map(|b| get(Some(b), n)),
     }
 }
 

@@ -2,7 +2,7 @@
 //! first-order trapezoidal collocation).
 
 use crate::resolve::ResolvedTask;
-use crate::schema::{Condition, DynamicsForm, Scheme};
+use crate::schema::{Condition, ContactRows, DynamicsForm, Scheme};
 use sturdy_ad::Var;
 use sturdy_contact::{
     contact_dynamics_residual, contact_forward_dynamics, contact_positions, friction_cone,
@@ -26,6 +26,9 @@ pub struct Blocks {
     pub robust: Option<RobustBlocks>,
     /// A re-plan's push magnitude `α` (N), where it is maximised ([`crate::MaximisePush`]).
     pub push_magnitude: Option<Block>,
+    /// [`ContactRows::Stabilized`]: the correction `μ` of each stance interval's q defect,
+    /// stored at the interval's first knot (unused entries fixed to 0).
+    pub correction: Option<Block>,
 }
 
 /// The robustness term's blocks at each knot.
@@ -91,11 +94,16 @@ pub fn transcribe(
     });
     let maximise = task.replan.as_ref().and_then(|r| r.maximise);
     let push_magnitude = maximise.map(|_| tr.add_block("push_magnitude", 1));
+    let selection = select_contact_rows(task);
+    let corrections = stance_corrections(task, &selection);
+    let n_correction = corrections.iter().map(Vec::len).max().unwrap_or(0);
+    let correction = (n_correction > 0).then(|| tr.add_block("mu", n_correction));
     let blocks = Blocks {
         knot: PointBlocks { q, v, a, u, lambda },
         mid,
         robust,
         push_magnitude,
+        correction,
     };
     let all: Vec<usize> = (0..n).collect();
     let intervals: Vec<usize> = (0..n - 1).collect();
@@ -162,20 +170,52 @@ pub fn transcribe(
             }
         }
     } else {
-        let dq = tr.add_term(match task.task.scheme {
-            Scheme::SecondOrderTrapezoidal => {
-                second_order_trapezoidal_defect("q_defect", tr.layout(), q, v, a)
-            }
-            _ => trapezoidal_defect("q_defect", tr.layout(), q, v),
-        });
+        let plain: Vec<usize> = intervals
+            .iter()
+            .copied()
+            .filter(|&k| corrections[k].is_empty())
+            .collect();
+        let dq = tr.add_term(q_defect(task, tr.layout(), blocks.knot, correction, &[]));
+        tr.add_constraints(dq, &plain, |k| vec![h[k]], |_| zeros(nv));
+        let mut groups: std::collections::BTreeMap<&[(usize, usize)], Vec<usize>> =
+            Default::default();
+        for k in intervals
+            .iter()
+            .copied()
+            .filter(|&k| !corrections[k].is_empty())
+        {
+            groups.entry(&corrections[k]).or_default().push(k);
+        }
+        for (comps, knots) in groups {
+            let dq = tr.add_term(q_defect(task, tr.layout(), blocks.knot, correction, comps));
+            tr.add_constraints(dq, &knots, |k| vec![h[k]], |_| zeros(nv));
+        }
         let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
-        tr.add_constraints(dq, &intervals, |k| vec![h[k]], |_| zeros(nv));
         tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
     }
+    if let Some(mu) = correction {
+        for (k, comps) in corrections.iter().enumerate() {
+            for i in 0..n_correction {
+                let free = if i < comps.len() {
+                    CORRECTION_BOUND
+                } else {
+                    0.0
+                };
+                tr.set_bound(mu, k, i, -free, free);
+            }
+            let start = guess
+                .correction
+                .as_ref()
+                .map(|c| c[k].clone())
+                .filter(|c| c.len() == n_correction);
+            tr.set_guess(mu, k, &start.unwrap_or_else(|| vec![0.0; n_correction]));
+        }
+    }
 
-    // Contacts: Eq 7a (height 0 in stance), 7c (height >= 0 in swing), the stance point held in
-    // place (the position-level form of 7b), and the friction cone (8).
-    let selection = contact_terms(&mut tr, task, q, lambda);
+    // Contacts: Eq 7a (height 0 in stance), 7c (height above the swing clearance in swing), the
+    // stance point held in place (the position-level form of 7b), zero stance velocities where
+    // the rows are stabilised, and the friction cone (8).
+    contact_terms(&mut tr, task, q, lambda, &selection);
     if let Some(m) = mid {
         midpoint_contact_terms(&mut tr, task, q, m, &selection);
     }
@@ -216,6 +256,10 @@ pub fn transcribe(
         if rest {
             tr.set_bounds(v, knot, &vec![0.0; nv], &vec![0.0; nv]);
         }
+        // At rest at the end is a static equilibrium: the final torques hold the final pose.
+        if rest && knot == n - 1 {
+            tr.set_bounds(a, knot, &vec![0.0; nv], &vec![0.0; nv]);
+        }
         for rc in conds {
             let (lo, up) = (task.q_lower[rc.index], task.q_upper[rc.index]);
             match rc.condition {
@@ -254,6 +298,7 @@ pub fn transcribe(
         })
         .collect();
     cost_terms(&mut tr, task, blocks.knot, "", &all, |k| weight[k]);
+    rate_terms(&mut tr, task, blocks.knot);
     if let (Some(rb), Some(spec)) = (robust, spec) {
         robustness_terms(&mut tr, task, spec, blocks.knot, rb, guess, &weight);
     }
@@ -431,13 +476,6 @@ fn final_pitch_implied(task: &ResolvedTask, frame: usize) -> bool {
     0.5 * h_last * w.iter().map(|x| x * x).sum::<f64>().sqrt() <= FINAL_PITCH_TOLERANCE
 }
 
-/// Which contact rows [`contact_terms`] imposed: the knots where each point's height is pinned,
-/// and the held (contact, axes) with their intervals' first knots.
-struct ContactSelection {
-    height_knots: Vec<Vec<usize>>,
-    holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>>,
-}
-
 /// The contact kinematics rows, without the redundant ones: several stance points on one rigid
 /// body (a heel and a toe on a foot) would otherwise give linearly dependent rows (the toe's
 /// height and hold follow from the heel's and the foot's pitch), which make the constraint
@@ -446,18 +484,13 @@ struct ContactSelection {
 /// heights of the first three, the x and y of the first and, for a second point, the horizontal
 /// component across the line between the two (taken in the body frame: feet are assumed to
 /// keep their yaw within 45° of the model's). Every stance point is still checked in full by the
-/// verifier.
-fn contact_terms(
-    tr: &mut Transcription,
-    task: &ResolvedTask,
-    q: Block,
-    lambda: Option<Block>,
-) -> ContactSelection {
+/// verifier. The same components, at every stance knot, are the ones whose velocities
+/// [`ContactRows::Stabilized`] sets to zero.
+fn select_contact_rows(task: &ResolvedTask) -> ContactSelection {
     let model = &task.model;
-    let dim = task.force_dim();
     let n = task.times.len();
     let nc = task.contacts.len();
-    let planar = dim == 2;
+    let planar = task.force_dim() == 2;
     let body_of: Vec<Option<usize>> = task.contacts.iter().map(|p| p.on_body(model).0).collect();
     let local: Vec<[f64; 3]> = task
         .contacts
@@ -475,16 +508,27 @@ fn contact_terms(
             bodies.push(b);
         }
     }
-    // Knots at which each contact's height is pinned to 0, and (contact, world axes) holds.
-    let mut height_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
-    let mut swing_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
-    let mut holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
-    for k in 0..n {
-        for c in 0..nc {
-            if !stance(c, k) {
-                swing_knots[c].push(k);
-            }
+    // The horizontal axes of a body's first and second stance points.
+    let axes_of = |first: usize, second: Option<usize>| -> Vec<(usize, usize)> {
+        if planar {
+            return vec![(first, 0)];
         }
+        let mut out = vec![(first, 0), (first, 1)];
+        if let Some(second) = second {
+            let d = [
+                local[second][0] - local[first][0],
+                local[second][1] - local[first][1],
+            ];
+            out.push((second, if d[0].abs() >= d[1].abs() { 1 } else { 0 }));
+        }
+        out
+    };
+    // Knots at which each contact's height is pinned to 0, (contact, world axes) holds, and
+    // the components whose velocities are those of the body at each knot.
+    let mut height_knots: Vec<Vec<usize>> = vec![Vec::new(); nc];
+    let mut holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
+    let mut velocity: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for k in 0..n {
         for &body in &bodies {
             let on: Vec<usize> = (0..nc)
                 .filter(|&c| body_of[c] == body && stance(c, k))
@@ -492,27 +536,173 @@ fn contact_terms(
             let max_heights = if planar { 2 } else { 3 };
             for &c in on.iter().take(max_heights) {
                 height_knots[c].push(k);
+                velocity[k].push((c, 2));
+            }
+            if let Some(&first) = on.first() {
+                velocity[k].extend(axes_of(first, on.get(1).copied()));
             }
             if k + 1 < n {
                 let held: Vec<usize> = on.iter().copied().filter(|&c| stance(c, k + 1)).collect();
                 if let Some(&first) = held.first() {
-                    let axes = if planar { vec![0] } else { vec![0, 1] };
-                    holds.entry((first, axes)).or_default().push(k);
-                    if !planar && held.len() >= 2 {
-                        let second = held[1];
-                        let d = [
-                            local[second][0] - local[first][0],
-                            local[second][1] - local[first][1],
-                        ];
-                        let across = if d[0].abs() >= d[1].abs() { 1 } else { 0 };
-                        holds.entry((second, vec![across])).or_default().push(k);
+                    for (c, axis) in axes_of(first, held.get(1).copied()) {
+                        let axes = if c == first && !planar {
+                            vec![0, 1]
+                        } else {
+                            vec![axis]
+                        };
+                        let entry = holds.entry((c, axes)).or_default();
+                        if entry.last() != Some(&k) {
+                            entry.push(k);
+                        }
                     }
                 }
             }
         }
     }
-    drop_implied_final_rows(task, &mut height_knots, &mut holds);
-    drop_implied_final_heights(task, &body_of, &bodies, &mut height_knots);
+    for comps in &mut velocity {
+        comps.sort_unstable();
+    }
+    let mut selection = ContactSelection {
+        height_knots,
+        holds,
+        velocity,
+    };
+    if task.contact_rows() == ContactRows::Position {
+        drop_implied_final_rows(task, &mut selection.height_knots, &mut selection.holds);
+        drop_implied_final_heights(task, &body_of, &bodies, &mut selection.height_knots);
+    }
+    selection
+}
+
+/// [`ContactRows::Stabilized`]: per interval, the (contact, world axis) components whose
+/// positions the rows pin at both its knots, in the order of the correction `μ` (empty for
+/// the thesis's rows).
+pub(crate) fn correction_components(task: &ResolvedTask) -> Vec<Vec<(usize, usize)>> {
+    stance_corrections(task, &select_contact_rows(task))
+}
+
+/// The bound on each component of the stabilising correction `μ`. At the solution `μ` is of
+/// the order of the scheme's error: up to 1e-3 where a foot turns about a stance point within
+/// one interval (the trapezoid's straight line in q moves the point by O(Δq²)). Unbounded, the
+/// early iterates use it to move the stance legs freely, and walk_2m_5steps ends
+/// `RestorationFailed`; at 1e-3 the bound binds (238 iterations); at 1e-2 it does not (32).
+const CORRECTION_BOUND: f64 = 1e-2;
+
+/// [`correction_components`] from a selection.
+fn stance_corrections(
+    task: &ResolvedTask,
+    selection: &ContactSelection,
+) -> Vec<Vec<(usize, usize)>> {
+    let n = task.times.len();
+    let mut out: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n.saturating_sub(1)];
+    if task.contact_rows() != ContactRows::Stabilized {
+        return out;
+    }
+    for (c, knots) in selection.height_knots.iter().enumerate() {
+        for w in knots.windows(2).filter(|w| w[1] == w[0] + 1) {
+            out[w[0]].push((c, 2));
+        }
+    }
+    for ((c, axes), knots) in &selection.holds {
+        for &k in knots {
+            out[k].extend(axes.iter().map(|&a| (*c, a)));
+        }
+    }
+    for comps in &mut out {
+        comps.sort_unstable();
+    }
+    out
+}
+
+/// The q defect of one interval: trapezoidal (Eq 5) or second-order, with the stabilising
+/// correction `− Σ_j G_j(q_{k+1})ᵀ μ_j` where `comps` are the held components ([`ContactRows`]:
+/// `G_j` is the Jacobian row of component j's point position).
+fn q_defect(
+    task: &ResolvedTask,
+    layout: &sturdy_transcription::Layout,
+    p: PointBlocks,
+    correction: Option<Block>,
+    comps: &[(usize, usize)],
+) -> Term {
+    let second_order = task.task.scheme == Scheme::SecondOrderTrapezoidal;
+    let Some(mu) = correction.filter(|_| !comps.is_empty()) else {
+        return if second_order {
+            second_order_trapezoidal_defect("q_defect", layout, p.q, p.v, p.a)
+        } else {
+            trapezoidal_defect("q_defect", layout, p.q, p.v)
+        };
+    };
+    let model = &task.model;
+    let points: Vec<sturdy_contact::ContactPoint> = comps
+        .iter()
+        .map(|&(c, _)| task.contacts[c].clone())
+        .collect();
+    let label: Vec<String> = comps
+        .iter()
+        .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
+        .collect();
+    let name = format!("q_defect[{}]", label.join(","));
+    let inputs = [
+        (0, p.q),
+        (0, p.v),
+        (0, p.a),
+        (1, p.q),
+        (1, p.v),
+        (1, p.a),
+        (0, mu),
+    ];
+    Term::trace(&name, layout, &inputs, 1, |b, prm| {
+        let h = prm[0];
+        let nv = model.nv;
+        let mut data = Data::<Var>::new(model);
+        let (q0, v0, a0, q1, v1, a1, mu) = (b[0], b[1], b[2], b[3], b[4], b[5], b[6]);
+        let mut rows: Vec<Var> = if second_order {
+            let c = h * h * Var::from_f64(1.0 / 6.0);
+            (0..nv)
+                .map(|i| q1[i] - q0[i] - h * v0[i] - c * (Var::from_f64(2.0) * a0[i] + a1[i]))
+                .collect()
+        } else {
+            let half = h * Var::from_f64(0.5);
+            (0..nv)
+                .map(|i| q1[i] - q0[i] - half * (v0[i] + v1[i]))
+                .collect()
+        };
+        for (j, &(_, axis)) in comps.iter().enumerate() {
+            let g =
+                sturdy_contact::contact_jacobians(model, &mut data, &points[j..=j], q1, &[axis]);
+            for (r, &gi) in rows.iter_mut().zip(&g) {
+                *r -= gi * mu[j];
+            }
+        }
+        rows
+    })
+}
+
+/// Which contact rows [`contact_terms`] imposes: the knots where each point's height is
+/// pinned, the held (contact, axes) with their intervals' first knots, and the (contact, world
+/// axis) components of the stance points' velocities per knot.
+struct ContactSelection {
+    height_knots: Vec<Vec<usize>>,
+    holds: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>>,
+    velocity: Vec<Vec<(usize, usize)>>,
+}
+
+/// The contact rows of [`select_contact_rows`]: heights in stance, heights above the swing
+/// clearance in swing, holds, friction cones, the held components' accelerations at the first
+/// knot of each stance phase, and, [`ContactRows::Stabilized`], zero stance velocities.
+fn contact_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    q: Block,
+    lambda: Option<Block>,
+    selection: &ContactSelection,
+) {
+    let model = &task.model;
+    let n = task.times.len();
+    let nc = task.contacts.len();
+    let planar = task.force_dim() == 2;
+    let stance = |c: usize, k: usize| task.schedule.in_stance(c, k);
+    let (height_knots, holds) = (&selection.height_knots, &selection.holds);
     for c in 0..task.contacts.len() {
         let height = height_term(tr, task, c, q, "height");
         tr.add_constraints(
@@ -521,11 +711,15 @@ fn contact_terms(
             |_| vec![],
             |_| (vec![0.0], vec![0.0]),
         );
+        let swing: Vec<usize> = (0..n).filter(|&k| !stance(c, k)).collect();
         tr.add_constraints(
             height,
-            &swing_knots[c],
+            &swing,
             |_| vec![],
-            |_| (vec![0.0], vec![f64::INFINITY]),
+            |k| {
+                let least = task.swing_height(c, k).unwrap_or(0.0);
+                (vec![least], vec![f64::INFINITY])
+            },
         );
         if let Some(lb) = lambda {
             let cone = cone_term(tr, task, c, lb, "friction_cone");
@@ -544,13 +738,13 @@ fn contact_terms(
     // accelerations may alternate from knot to knot along the contact directions at no cost
     // but the small w_λ one (a nearly flat valley of the NLP); one row per held component and
     // phase fixes that mode's amplitude at the phase start without over-determining anything.
-    // (Forces still alternate within single stance on the walking task: see docs/tasks.md.)
     let v = tr.layout().block("v").expect("the v block");
     let a = tr.layout().block("a").expect("the a block");
     let mut accel: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
     for c in 0..nc {
         for (first, last) in task.schedule.phases(c) {
-            if last == first {
+            // A phase that lasts to a final rest has the mode pinned there already (a = 0).
+            if last == first || (last == n - 1 && task.task.final_.at_rest) {
                 continue;
             }
             let mut comps: Vec<usize> = holds
@@ -596,7 +790,7 @@ fn contact_terms(
             |_| (vec![0.0; rows], vec![0.0; rows]),
         );
     }
-    for ((c, axes), knots) in &holds {
+    for ((c, axes), knots) in holds {
         let (c, axes) = (*c, axes.clone());
         let one = [task.contacts[c].clone()];
         let name = format!("{}.hold_{}", task.contacts[c].name, axes_label(&axes));
@@ -614,9 +808,65 @@ fn contact_terms(
             |_| (vec![0.0; rows], vec![0.0; rows]),
         );
     }
-    ContactSelection {
-        height_knots,
-        holds,
+    if task.contact_rows() == ContactRows::Stabilized {
+        stance_velocity_terms(tr, task, q, v, &selection.velocity);
+    }
+}
+
+/// [`ContactRows::Stabilized`]: the stance points' velocity components of
+/// [`select_contact_rows`] are zero at every stance knot whose velocities are free (not at a
+/// knot at rest, where `v = 0` implies them: kept, the rows would be empty).
+fn stance_velocity_terms(
+    tr: &mut Transcription,
+    task: &ResolvedTask,
+    q: Block,
+    v: Block,
+    velocity: &[Vec<(usize, usize)>],
+) {
+    let model = &task.model;
+    let n = task.times.len();
+    let fixed = |k: usize| {
+        (k == 0 && (task.task.initial.at_rest || task.replan.is_some()))
+            || (k == n - 1 && task.task.final_.at_rest)
+    };
+    let mut groups: std::collections::BTreeMap<&[(usize, usize)], Vec<usize>> = Default::default();
+    for (k, comps) in velocity.iter().enumerate() {
+        if !comps.is_empty() && !fixed(k) {
+            groups.entry(comps).or_default().push(k);
+        }
+    }
+    for (comps, knots) in groups {
+        let points: Vec<sturdy_contact::ContactPoint> = comps
+            .iter()
+            .map(|&(c, _)| task.contacts[c].clone())
+            .collect();
+        let label: Vec<String> = comps
+            .iter()
+            .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
+            .collect();
+        let name = format!("stance_velocity[{}]", label.join(","));
+        let term = tr.add_term(Term::trace(
+            &name,
+            tr.layout(),
+            &[(0, q), (0, v)],
+            0,
+            |b, _| {
+                let mut data = Data::<Var>::new(model);
+                let vel = sturdy_contact::contact_velocities(model, &mut data, &points, b[0], b[1]);
+                comps
+                    .iter()
+                    .zip(&vel)
+                    .map(|(&(_, axis), p)| [p.x(), p.y(), p.z()][axis])
+                    .collect()
+            },
+        ));
+        let rows = comps.len();
+        tr.add_constraints(
+            term,
+            &knots,
+            |_| vec![],
+            |_| (vec![0.0; rows], vec![0.0; rows]),
+        );
     }
 }
 
@@ -875,6 +1125,54 @@ fn cost_terms(
             vec![e * e * Var::from_f64(w)]
         }));
         tr.add_cost(t, knots, |_| vec![], weight);
+    }
+}
+
+/// The costs of the torques' and contact forces' change from knot to knot
+/// ([`crate::Costs::torque_rate`], [`crate::Costs::force_rate`]), weighted by `h_k / T`; a
+/// force counts over the intervals its contact is in stance at both knots.
+fn rate_terms(tr: &mut Transcription, task: &ResolvedTask, p: PointBlocks) {
+    let costs = &task.task.costs;
+    let n = task.times.len();
+    let intervals: Vec<usize> = (0..n - 1).collect();
+    let weight = |k: usize| task.h(k) / task.task.duration;
+    let change = |layout: &sturdy_transcription::Layout,
+                  name: &str,
+                  block: Block,
+                  w: f64,
+                  rows: Vec<usize>| {
+        Term::trace(name, layout, &[(0, block), (1, block)], 0, |b, _| {
+            let s = rows.iter().fold(Var::from_f64(0.0), |s, &i| {
+                let d = b[1][i] - b[0][i];
+                s + d * d
+            });
+            vec![s * Var::from_f64(w)]
+        })
+    };
+    if let (Some(ub), true) = (p.u, costs.torque_rate != 0.0) {
+        let rows = (0..task.actuated.len()).collect();
+        let t = change(tr.layout(), "cost.torque_rate", ub, costs.torque_rate, rows);
+        let t = tr.add_term(t);
+        tr.add_cost(t, &intervals, |_| vec![], weight);
+    }
+    if let (Some(lb), true) = (p.lambda, costs.force_rate != 0.0) {
+        let dim = task.force_dim();
+        let stance = |c: usize, k: usize| task.schedule.in_stance(c, k);
+        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
+        for k in 0..n - 1 {
+            let on: Vec<usize> = (0..task.contacts.len())
+                .filter(|&c| stance(c, k) && stance(c, k + 1))
+                .collect();
+            if !on.is_empty() {
+                groups.entry(on).or_default().push(k);
+            }
+        }
+        for (on, knots) in groups {
+            let rows = on.iter().flat_map(|&c| c * dim..(c + 1) * dim).collect();
+            let t = change(tr.layout(), "cost.force_rate", lb, costs.force_rate, rows);
+            let t = tr.add_term(t);
+            tr.add_cost(t, &knots, |_| vec![], weight);
+        }
     }
 }
 

@@ -4,13 +4,14 @@
 use crate::guess::Trajectory;
 use crate::resolve::ResolvedTask;
 use crate::schema::{Condition, Scheme};
+use serde::{Deserialize, Serialize};
 use sturdy_dynamics::{
     com_jacobian, forward_kinematics, frame_jacobian, frame_placement, rnea, Data,
 };
 use sturdy_spatial::Vec3;
 
 /// The worst violations found (all in SI units; 0 is perfect).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Verification {
     /// Largest |RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c − J_comᵀ κ| over knots and coordinates (N or
     /// N m), with a re-plan's push κ (Eq 37).
@@ -21,8 +22,14 @@ pub struct Verification {
     pub stance_height: f64,
     /// Largest tangential drift of a stance point over one stance phase (m).
     pub stance_drift: f64,
+    /// Largest speed of a stance point (m/s): a point in stance stands still.
+    pub stance_velocity: f64,
     /// Deepest ground penetration of a swing point (m; 0 when none).
     pub penetration: f64,
+    /// Largest shortfall of a swing point below its least height
+    /// ([`ResolvedTask::swing_height`]: the task's clearance away from lift-off and
+    /// touch-down; m, 0 when none).
+    pub clearance: f64,
     /// Largest friction-cone violation `|λ_t| − μ λ_z` (N; 0 when inside).
     pub friction: f64,
     /// Largest negative normal force or non-zero force in swing (N).
@@ -35,36 +42,187 @@ pub struct Verification {
     pub velocity: f64,
     /// Largest violation of the initial and final conditions.
     pub conditions: f64,
+    /// Largest |a| at the last knot of a task that ends at rest (a static equilibrium: the
+    /// final torques hold the final pose).
+    pub equilibrium: f64,
+    /// Knot-to-knot roughness of the torques and contact forces ([`roughness`]): the largest
+    /// oscillation from knot to knot (a zig-zag or a one-knot spike; steps do not count),
+    /// relative to the signal's range over the trajectory. Contact forces count only inside
+    /// their stance phases.
+    pub roughness: f64,
+    /// [`crate::ContactRows::Stabilized`]: the largest component of the q defects'
+    /// corrections `Gᵀμ` (m or rad; 0 for the exact trajectory, of the order of the scheme's
+    /// error otherwise). Reported, not a check.
+    pub stabilisation: f64,
+    /// The signal where the roughness is largest (`u.<joint>` or `lambda.<contact>.<axis>`)
+    /// and its knot.
+    pub roughest: String,
+}
+
+/// What a trajectory must meet to pass the check ([`Verification::failures`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Residuals, defects, heights, limits, conditions and equilibrium (SI units).
+    pub tolerance: f64,
+    /// Drift of a stance point (m).
+    pub drift: f64,
+    /// Speed of a stance point (m/s).
+    pub stance_velocity: f64,
+    /// Roughness ([`Verification::roughness`]); `None`: not checked (a re-plan after a push
+    /// held at one knot has a physical spike there).
+    pub roughness: Option<f64>,
+}
+
+/// The limits every trajectory `sturdy solve` writes must meet: 1e-6 in SI units, stance
+/// points still to 1e-4 m/s, roughness at most [`ROUGHNESS_LIMIT`].
+pub const LIMITS: Limits = Limits {
+    tolerance: 1e-6,
+    drift: 1e-6,
+    stance_velocity: 1e-4,
+    roughness: Some(ROUGHNESS_LIMIT),
+};
+
+/// The largest roughness a trajectory may show: an oscillation from knot to knot of a tenth
+/// of the signal's range (a zig-zag of ±5 %).
+pub const ROUGHNESS_LIMIT: f64 = 0.1;
+
+/// One check a trajectory failed: its name, the value found and the limit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckFailure {
+    /// The item ([`Verification`]'s field name).
+    pub check: String,
+    /// The value found.
+    pub value: f64,
+    /// The limit it exceeds.
+    pub limit: f64,
 }
 
 impl Verification {
     /// The items a user looks at first, for a one-line report: `residual …, defect …,
-    /// stance height … m, drift … m, friction … N, torque excess … N m`.
+    /// stance height … m, drift … m, stance speed … m/s, clearance shortfall … m, friction … N,
+    /// torque excess … N m, final |a| …, roughness …`.
     pub fn summary(&self) -> String {
         format!(
-            "residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m",
-            self.dynamics, self.defect, self.stance_height, self.stance_drift, self.friction, self.torque
+            "residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, stance speed {:.1e} m/s, clearance shortfall {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m, final |a| {:.1e}, roughness {:.3} ({}), |Gᵀμ| {:.1e}",
+            self.dynamics, self.defect, self.stance_height, self.stance_drift, self.stance_velocity, self.clearance, self.friction, self.torque, self.equilibrium, self.roughness, self.roughest, self.stabilisation
         )
     }
 
-    /// Whether every item is within `tol` (and the drift within `drift_tol`).
+    /// Whether every item is within `tol` (and the drift within `drift_tol`), stance
+    /// velocities within [`LIMITS`]'s; roughness is not checked.
     pub fn holds(&self, tol: f64, drift_tol: f64) -> bool {
-        [
-            self.dynamics,
-            self.defect,
-            self.stance_height,
-            self.penetration,
-            self.friction,
-            self.force_sign,
-            self.torque,
-            self.position,
-            self.velocity,
-            self.conditions,
-        ]
-        .iter()
-        .all(|&x| x <= tol)
-            && self.stance_drift <= drift_tol
+        self.failures(&Limits {
+            tolerance: tol,
+            drift: drift_tol,
+            roughness: None,
+            ..LIMITS
+        })
+        .is_empty()
     }
+
+    /// The checks that exceed `limits` (NaN counts as a failure).
+    pub fn failures(&self, limits: &Limits) -> Vec<CheckFailure> {
+        let tol = limits.tolerance;
+        let mut items = vec![
+            ("dynamics", self.dynamics, tol),
+            ("defect", self.defect, tol),
+            ("stance_height", self.stance_height, tol),
+            ("stance_drift", self.stance_drift, limits.drift),
+            (
+                "stance_velocity",
+                self.stance_velocity,
+                limits.stance_velocity,
+            ),
+            ("penetration", self.penetration, tol),
+            ("clearance", self.clearance, tol),
+            ("friction", self.friction, tol),
+            ("force_sign", self.force_sign, tol),
+            ("torque", self.torque, tol),
+            ("position", self.position, tol),
+            ("velocity", self.velocity, tol),
+            ("conditions", self.conditions, tol),
+            ("equilibrium", self.equilibrium, tol),
+        ];
+        if let Some(r) = limits.roughness {
+            items.push(("roughness", self.roughness, r));
+        }
+        items
+            .into_iter()
+            .filter(|&(_, value, limit)| !(value <= limit))
+            .map(|(check, value, limit)| CheckFailure {
+                check: check.into(),
+                value,
+                limit,
+            })
+            .collect()
+    }
+}
+
+/// Knot-to-knot roughness of one signal: the largest oscillation over five consecutive knots
+/// that are all `inside`, relative to the signal's range over every knot (0 for a constant
+/// signal), with the middle knot. With `d_k = 2 (x_k − x̂_k)` the deviation from the line
+/// through the neighbours (the second difference on a uniform grid), three consecutive `d`
+/// that alternate in sign are an oscillation of amplitude `min |d|`: a zig-zag of amplitude
+/// `A` gives `2A`, a one-knot spike of height `A` gives `A`; a step (a contact switching, a
+/// torque that jumps) gives only two and counts 0, and a smooth signal gives `d` of one sign.
+fn signal_roughness(t: &[f64], x: &[f64], inside: impl Fn(usize) -> bool) -> (f64, usize) {
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    let range = hi - lo;
+    let mut worst = (0.0, 0);
+    if !(range > 1e-9 * hi.abs().max(lo.abs()).max(1.0)) || x.len() < 5 {
+        return worst;
+    }
+    let d: Vec<f64> = (1..x.len() - 1)
+        .map(|k| {
+            let (h0, h1) = (t[k] - t[k - 1], t[k + 1] - t[k]);
+            2.0 * (x[k] - (h1 * x[k - 1] + h0 * x[k + 1]) / (h0 + h1))
+        })
+        .collect();
+    // d[i] belongs to knot i + 1.
+    for k in 2..x.len() - 2 {
+        if !(k - 2..=k + 2).all(&inside) {
+            continue;
+        }
+        let (a, b, c) = (d[k - 2], d[k - 1], d[k]);
+        if a * b < 0.0 && b * c < 0.0 {
+            let r = a.abs().min(b.abs()).min(c.abs()) / range;
+            if !(r <= worst.0) {
+                worst = (r, k);
+            }
+        }
+    }
+    worst
+}
+
+/// The roughness of the torques and of the contact forces inside their stance phases, and the
+/// roughest signal with its knot ([`Verification::roughness`]).
+pub fn roughness(task: &ResolvedTask, tr: &Trajectory) -> (f64, String) {
+    let n = tr.t.len();
+    let mut worst = (0.0, String::new());
+    let mut consider = |r: (f64, usize), name: &str| {
+        if !(r.0 <= worst.0) {
+            worst = (r.0, format!("{name} at knot {}", r.1));
+        }
+    };
+    for (i, name) in task.u_names.iter().enumerate() {
+        let x: Vec<f64> = (0..n).map(|k| tr.u[k][i]).collect();
+        consider(signal_roughness(&tr.t, &x, |_| true), &format!("u.{name}"));
+    }
+    let dim = task.force_dim();
+    for (j, name) in task.lambda_names().iter().enumerate() {
+        let c = j / dim;
+        let x: Vec<f64> = (0..n).map(|k| tr.lambda[k][j]).collect();
+        let inside = |k: usize| task.schedule.in_stance(c, k);
+        consider(
+            signal_roughness(&tr.t, &x, inside),
+            &format!("lambda.{name}"),
+        );
+    }
+    worst
 }
 
 /// World position of a contact point at the last kinematics call.
@@ -124,6 +282,7 @@ fn check_point(
         let origin = frame_placement(model, data, task.contacts[c].frame).trans;
         let o = p - origin;
         let o = [o.x(), o.y(), o.z()];
+        let mut speed = [0.0; 3];
         for col in 0..nv {
             let lin = [j[col], j[nv + col], j[2 * nv + col]];
             let w = [j[3 * nv + col], j[4 * nv + col], j[5 * nv + col]];
@@ -133,9 +292,14 @@ fn check_point(
                 lin[2] + w[0] * o[1] - w[1] * o[0],
             ];
             res[col] -= vel[0] * f[0] + vel[1] * f[1] + vel[2] * f[2];
+            for (s, x) in speed.iter_mut().zip(vel) {
+                *s += x * v[col];
+            }
         }
         if in_stance(c) {
             r.stance_height = r.stance_height.max(p.z().abs());
+            let speed = speed.iter().map(|x| x * x).sum::<f64>().sqrt();
+            r.stance_velocity = r.stance_velocity.max(speed);
             let tangential = (f[0] * f[0] + f[1] * f[1]).sqrt();
             let mu = if dim == 2 {
                 task.task.friction
@@ -175,6 +339,61 @@ fn check_point(
     positions
 }
 
+/// The largest shortfall of a swing point below [`ResolvedTask::swing_height`] at the knots.
+fn clearance_shortfall(task: &ResolvedTask, positions: &[Vec<Vec3<f64>>]) -> f64 {
+    let mut worst = 0.0f64;
+    for (k, pk) in positions.iter().enumerate() {
+        for (c, p) in pk.iter().enumerate() {
+            if let Some(least) = task.swing_height(c, k) {
+                worst = worst.max(least - p.z());
+            }
+        }
+    }
+    worst
+}
+
+/// [`crate::ContactRows::Stabilized`]: the q defects' corrections `Σ_j G_j(q_{k+1})ᵀ μ_j` per
+/// interval, with `G_j` the frame Jacobians' rows of the held components' points (zero rows
+/// for intervals without a correction, or a trajectory without `μ`).
+fn stabilising_corrections(
+    task: &ResolvedTask,
+    tr: &Trajectory,
+    data: &mut Data<f64>,
+) -> Vec<Vec<f64>> {
+    let model = &task.model;
+    let nv = model.nv;
+    let n = tr.t.len();
+    let mut out = vec![vec![0.0; nv]; n.saturating_sub(1)];
+    let Some(mu) = &tr.correction else {
+        return out;
+    };
+    for (k, comps) in crate::transcribe::correction_components(task)
+        .iter()
+        .enumerate()
+    {
+        forward_kinematics(model, data, &tr.q[k + 1]);
+        for (j, &(c, axis)) in comps.iter().enumerate() {
+            let p = &task.contacts[c];
+            let mut jac = vec![0.0; 6 * nv];
+            frame_jacobian(model, data, p.frame, &mut jac);
+            let x = frame_placement(model, data, p.frame);
+            let o = x.act_point(&Vec3::new(p.offset[0], p.offset[1], p.offset[2])) - x.trans;
+            let o = [o.x(), o.y(), o.z()];
+            for (col, out) in out[k].iter_mut().enumerate() {
+                let lin = [jac[col], jac[nv + col], jac[2 * nv + col]];
+                let w = [jac[3 * nv + col], jac[4 * nv + col], jac[5 * nv + col]];
+                let vel = [
+                    lin[0] + w[1] * o[2] - w[2] * o[1],
+                    lin[1] + w[2] * o[0] - w[0] * o[2],
+                    lin[2] + w[0] * o[1] - w[1] * o[0],
+                ];
+                *out += vel[axis] * mu[k][j];
+            }
+        }
+    }
+    out
+}
+
 /// Horizontal distance between two points.
 fn horizontal_distance(a: Vec3<f64>, b: Vec3<f64>) -> f64 {
     let d = a - b;
@@ -208,6 +427,11 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
             check_point(task, &mut data, point, &push(k), &|c| stance(c, k), &mut r)
         })
         .collect();
+    let correction = stabilising_corrections(task, tr, &mut data);
+    r.stabilisation = correction
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
     for k in 0..n - 1 {
         let h = tr.t[k + 1] - tr.t[k];
         for i in 0..nv {
@@ -244,6 +468,7 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
                     tr.v[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
                 ),
             };
+            let dq = dq - correction[k][i];
             r.defect = r.defect.max(dq.abs()).max(dv.abs());
         }
     }
@@ -279,6 +504,11 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
             }
         }
     }
+    r.clearance = clearance_shortfall(task, &positions);
+    if task.task.final_.at_rest {
+        r.equilibrium = tr.a[n - 1].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    }
+    (r.roughness, r.roughest) = roughness(task, tr);
     // Conditions.
     for (knot, conds, rest) in [
         (0, &task.initial, task.task.initial.at_rest),
@@ -310,4 +540,38 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
         *x = x.max(0.0);
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::signal_roughness;
+
+    #[test]
+    fn roughness_counts_zig_zags_and_spikes_but_not_steps_or_smooth_signals() {
+        let t: Vec<f64> = (0..40).map(|k| 0.025 * k as f64).collect();
+        let all = |_| true;
+        // A sine of 0.42 s sampled every 25 ms: d keeps its sign except near the zeros.
+        let sine: Vec<f64> = t
+            .iter()
+            .map(|&t| (2.0 * std::f64::consts::PI * t / 0.42).sin())
+            .collect();
+        assert!(signal_roughness(&t, &sine, all).0 < 1e-12);
+        // A step of 1 (the range): not an oscillation.
+        let step: Vec<f64> = (0..40).map(|k| if k < 20 { 0.0 } else { 1.0 }).collect();
+        assert_eq!(signal_roughness(&t, &step, all).0, 0.0);
+        // A ramp with a ±A zig-zag on top: d = ±4A, relative to the range.
+        let a = 0.05;
+        let zig: Vec<f64> = (0..40)
+            .map(|k| k as f64 / 39.0 + if k % 2 == 0 { a } else { -a })
+            .collect();
+        let range = zig.iter().cloned().fold(f64::MIN, f64::max)
+            - zig.iter().cloned().fold(f64::MAX, f64::min);
+        let (r, _) = signal_roughness(&t, &zig, all);
+        assert!((r - 4.0 * a / range).abs() < 1e-12, "{r}");
+        // A one-knot spike of height 1 at knot 20: min |d| = 1 at its middle knot.
+        let spike: Vec<f64> = (0..40).map(|k| if k == 20 { 1.0 } else { 0.0 }).collect();
+        assert_eq!(signal_roughness(&t, &spike, all), (1.0, 20));
+        // Outside the knots that count, nothing.
+        assert_eq!(signal_roughness(&t, &spike, |k| k > 25).0, 0.0);
+    }
 }

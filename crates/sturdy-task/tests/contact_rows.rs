@@ -5,7 +5,16 @@
 //! the dropped rows still come out zero to well within 1e-6 m is checked on the solved task by
 //! the f64 verifier (tests/tasks.rs checks every stance point at every knot).
 
+/// The standing task with the thesis's position rows (`contact_rows: Position`), edited.
 fn standing(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
+    stabilized(|t| {
+        t.contact_rows = Some(sturdy_task::ContactRows::Position);
+        edit(t);
+    })
+}
+
+/// The standing task as its file has it (`Stabilized` rows by default), edited.
+fn stabilized(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
     let path =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -83,4 +92,42 @@ fn a_replan_keeps_the_final_position_rows() {
     for term in ["l_heel.hold_x", "r_heel.hold_x"] {
         assert_eq!(knots(&replan, term), n - 1, "{term}");
     }
+}
+
+/// The stabilised rows keep every position row (the q defects' corrections break the
+/// implication), state the stance velocities at every knot whose velocities are free (not the
+/// two at rest), and correct the q defect of every interval.
+#[test]
+fn the_stabilized_rows_keep_every_position_row_and_hold_the_velocities() {
+    let stand = stabilized(|_| {});
+    let n = stand.times.len();
+    for term in [
+        "l_heel.height",
+        "r_heel.height",
+        "l_toe.height",
+        "r_toe.height",
+    ] {
+        assert_eq!(knots(&stand, term), n, "{term}");
+    }
+    for term in ["l_heel.hold_x", "r_heel.hold_x"] {
+        assert_eq!(knots(&stand, term), n - 1, "{term}");
+    }
+    let (nlp, blocks, _) = sturdy_task::build(&stand).unwrap();
+    let velocity: usize = nlp
+        .term_stats()
+        .iter()
+        .filter(|t| t.name.starts_with("stance_velocity["))
+        .map(|t| t.instances)
+        .sum();
+    assert_eq!(velocity, n - 2);
+    let corrected: usize = nlp
+        .term_stats()
+        .iter()
+        .filter(|t| t.name.starts_with("q_defect["))
+        .map(|t| t.instances)
+        .sum();
+    assert_eq!(corrected, n - 1);
+    // Both feet flat: heel x, heel z and toe z of each, six components.
+    let mu = blocks.correction.expect("a correction block");
+    assert_eq!(nlp.layout().size(mu), 6);
 }
