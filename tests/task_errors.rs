@@ -440,7 +440,7 @@ fn ctrl_c_ends_the_solve_and_still_writes_its_last_iterate() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("runs");
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    std::thread::sleep(std::time::Duration::from_millis(400));
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -96,7 +96,7 @@ fn stand_shift_moves_the_upper_body_six_centimetres() {
     let dx = q(&task, &tr, "base_x", n) - q(&task, &tr, "base_x", 0);
     assert!((dx - 0.06).abs() < 1e-6, "upper body moved {dx}");
     // Momentum balance over the whole motion, from rest to rest: the contact forces carry the
-    // weight on average (trapezoidal mean of Σ λ_z equals m g).
+    // weight on average (the time mean of Σ λ_z equals m g).
     let weight = task.model.total_mass() * 9.81;
     let vertical: Vec<f64> = tr
         .lambda
@@ -104,10 +104,8 @@ fn stand_shift_moves_the_upper_body_six_centimetres() {
         .map(|l| l.iter().skip(1).step_by(2).sum())
         .collect();
     let t = &tr.t;
-    let mean: f64 = (0..n)
-        .map(|k| (t[k + 1] - t[k]) * (vertical[k] + vertical[k + 1]) / 2.0)
-        .sum::<f64>()
-        / t[n];
+    // The scheme's quadrature: each knot's force acts over the interval after it.
+    let mean: f64 = (0..n).map(|k| (t[k + 1] - t[k]) * vertical[k]).sum::<f64>() / t[n];
     assert!((mean - weight).abs() < 1e-3 * weight, "{mean} vs {weight}");
 }
 

@@ -103,6 +103,16 @@ impl ResolvedTask {
     pub fn h(&self, k: usize) -> f64 {
         self.times[k + 1] - self.times[k]
     }
+    /// Whether contact `c` can carry a force at knot `k`: in stance, and under
+    /// [`Scheme::ConstantAcceleration`] (where the knot's force acts over the interval after
+    /// it) in stance at the next knot too, so that a point does not push over the interval in
+    /// which it lifts off.
+    pub fn loaded(&self, c: usize, k: usize) -> bool {
+        let stance = |k: usize| self.schedule.in_stance(c, k);
+        let n = self.times.len();
+        stance(k)
+            && (self.task.scheme != Scheme::ConstantAcceleration || k + 1 == n || stance(k + 1))
+    }
     /// How the stance points are held: the task's choice, or [`ContactRows::Stabilized`]
     /// under the trapezoidal schemes and [`ContactRows::Position`] under Hermite-Simpson.
     pub fn contact_rows(&self) -> ContactRows {

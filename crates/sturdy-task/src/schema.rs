@@ -202,11 +202,18 @@ pub enum ScheduleSpec {
 pub enum Scheme {
     /// First-order trapezoidal (Eq 5, thesis Appendix A): `q` and `v` each by the trapezoidal
     /// rule.
-    #[default]
     Trapezoidal,
     /// Second-order trapezoidal (thesis Appendix B): accelerations linear over an interval,
     /// `q_{k+1} = q_k + h v_k + h²/6 (2 a_k + a_{k+1})`, `v` by the trapezoidal rule.
     SecondOrderTrapezoidal,
+    /// Constant acceleration over each interval (the knot's, `a_k`): `q_{k+1} = q_k + h v_k +
+    /// h²/2 a_k`, `v_{k+1} = v_k + h a_k`, the dynamics at every knot. Unlike the trapezoidal
+    /// rule, which only integrates `a_k + a_{k+1}` and so leaves accelerations alternating from
+    /// knot to knot free (`a_k + (−1)^k δ`), every acceleration is seen by the next knot's
+    /// state. The default: on the walking tasks the trapezoidal rule's forces and torques
+    /// zig-zag from knot to knot (docs/decisions.md).
+    #[default]
+    ConstantAcceleration,
     /// Hermite-Simpson, separated form: midpoint values of every variable, Simpson quadrature
     /// and Hermite interpolation for `q` and `v`, the dynamics and contact rows at the
     /// midpoints too (M. Kelly, SIAM Review 59(4), 2017, Sec 4).

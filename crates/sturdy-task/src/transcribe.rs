@@ -190,7 +190,7 @@ pub fn transcribe(
             let dq = tr.add_term(q_defect(task, tr.layout(), blocks.knot, correction, comps));
             tr.add_constraints(dq, &knots, |k| vec![h[k]], |_| zeros(nv));
         }
-        let dv = tr.add_term(trapezoidal_defect("v_defect", tr.layout(), v, a));
+        let dv = tr.add_term(v_defect(task, tr.layout(), blocks.knot));
         tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
     }
     if let Some(mu) = correction {
@@ -223,9 +223,7 @@ pub fn transcribe(
     // Bounds: joint ranges (9b), velocity limits, torque limits (9c), λ = 0 in swing (9l); a
     // midpoint is in stance when both its knots are.
     for k in 0..n {
-        point_bounds(&mut tr, task, blocks.knot, k, |c| {
-            task.schedule.in_stance(c, k)
-        });
+        point_bounds(&mut tr, task, blocks.knot, k, |c| task.loaded(c, k));
     }
     if let Some(m) = mid {
         for k in 0..n - 1 {
@@ -624,14 +622,15 @@ fn q_defect(
     correction: Option<Block>,
     comps: &[(usize, usize)],
 ) -> Term {
-    let second_order = task.task.scheme == Scheme::SecondOrderTrapezoidal;
-    let Some(mu) = correction.filter(|_| !comps.is_empty()) else {
-        return if second_order {
-            second_order_trapezoidal_defect("q_defect", layout, p.q, p.v, p.a)
-        } else {
-            trapezoidal_defect("q_defect", layout, p.q, p.v)
-        };
-    };
+    let scheme = task.task.scheme;
+    let mu = correction.filter(|_| !comps.is_empty());
+    match (scheme, mu) {
+        (Scheme::Trapezoidal, None) => return trapezoidal_defect("q_defect", layout, p.q, p.v),
+        (Scheme::SecondOrderTrapezoidal, None) => {
+            return second_order_trapezoidal_defect("q_defect", layout, p.q, p.v, p.a)
+        }
+        _ => {}
+    }
     let model = &task.model;
     let points: Vec<sturdy_contact::ContactPoint> = comps
         .iter()
@@ -641,41 +640,68 @@ fn q_defect(
         .iter()
         .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
         .collect();
-    let name = format!("q_defect[{}]", label.join(","));
-    let inputs = [
-        (0, p.q),
-        (0, p.v),
-        (0, p.a),
-        (1, p.q),
-        (1, p.v),
-        (1, p.a),
-        (0, mu),
-    ];
+    let name = if comps.is_empty() {
+        "q_defect".to_string()
+    } else {
+        format!("q_defect[{}]", label.join(","))
+    };
+    let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a), (1, p.q), (1, p.v), (1, p.a)];
+    inputs.extend(mu.map(|b| (0, b)));
     Term::trace(&name, layout, &inputs, 1, |b, prm| {
-        let h = prm[0];
-        let nv = model.nv;
-        let mut data = Data::<Var>::new(model);
-        let (q0, v0, a0, q1, v1, a1, mu) = (b[0], b[1], b[2], b[3], b[4], b[5], b[6]);
-        let mut rows: Vec<Var> = if second_order {
-            let c = h * h * Var::from_f64(1.0 / 6.0);
-            (0..nv)
-                .map(|i| q1[i] - q0[i] - h * v0[i] - c * (Var::from_f64(2.0) * a0[i] + a1[i]))
-                .collect()
-        } else {
-            let half = h * Var::from_f64(0.5);
-            (0..nv)
-                .map(|i| q1[i] - q0[i] - half * (v0[i] + v1[i]))
-                .collect()
-        };
-        for (j, &(_, axis)) in comps.iter().enumerate() {
-            let g =
-                sturdy_contact::contact_jacobians(model, &mut data, &points[j..=j], q1, &[axis]);
-            for (r, &gi) in rows.iter_mut().zip(&g) {
-                *r -= gi * mu[j];
+        let mut rows = scheme_q_defect(scheme, prm[0], [b[0], b[1], b[2]], [b[3], b[4], b[5]]);
+        if mu.is_some() {
+            let mut data = Data::<Var>::new(model);
+            for (j, &(_, axis)) in comps.iter().enumerate() {
+                let g = sturdy_contact::contact_jacobians(
+                    model,
+                    &mut data,
+                    &points[j..=j],
+                    b[3],
+                    &[axis],
+                );
+                for (r, &gi) in rows.iter_mut().zip(&g) {
+                    *r -= gi * b[6][j];
+                }
             }
         }
         rows
     })
+}
+
+/// The q defect of one interval under `scheme` from the knots' `(q, v, a)`: trapezoidal
+/// `q₁ − q₀ − h/2 (v₀ + v₁)`, second-order `q₁ − q₀ − h v₀ − h²/6 (2 a₀ + a₁)`, or constant
+/// acceleration `q₁ − q₀ − h v₀ − h²/2 a₀`.
+fn scheme_q_defect(scheme: Scheme, h: Var, k0: [&[Var]; 3], k1: [&[Var]; 3]) -> Vec<Var> {
+    let ([q0, v0, a0], [q1, v1, a1]) = (k0, k1);
+    let c = |x: f64| Var::from_f64(x);
+    (0..q0.len())
+        .map(|i| match scheme {
+            Scheme::SecondOrderTrapezoidal => {
+                q1[i] - q0[i] - h * v0[i] - h * h * c(1.0 / 6.0) * (c(2.0) * a0[i] + a1[i])
+            }
+            Scheme::ConstantAcceleration => q1[i] - q0[i] - h * v0[i] - h * h * c(0.5) * a0[i],
+            _ => q1[i] - q0[i] - h * c(0.5) * (v0[i] + v1[i]),
+        })
+        .collect()
+}
+
+/// The v defect of one interval: trapezoidal `v₁ − v₀ − h/2 (a₀ + a₁)` (both trapezoidal
+/// schemes) or constant acceleration `v₁ − v₀ − h a₀`.
+fn v_defect(task: &ResolvedTask, layout: &sturdy_transcription::Layout, p: PointBlocks) -> Term {
+    if task.task.scheme != Scheme::ConstantAcceleration {
+        return trapezoidal_defect("v_defect", layout, p.v, p.a);
+    }
+    Term::trace(
+        "v_defect",
+        layout,
+        &[(0, p.v), (0, p.a), (1, p.v)],
+        1,
+        |b, prm| {
+            (0..b[0].len())
+                .map(|i| b[2][i] - b[0][i] - prm[0] * b[1][i])
+                .collect()
+        },
+    )
 }
 
 /// Which contact rows [`contact_terms`] imposes: the knots where each point's height is
@@ -723,7 +749,7 @@ fn contact_terms(
         );
         if let Some(lb) = lambda {
             let cone = cone_term(tr, task, c, lb, "friction_cone");
-            let on: Vec<usize> = (0..n).filter(|&k| stance(c, k)).collect();
+            let on: Vec<usize> = (0..n).filter(|&k| task.loaded(c, k)).collect();
             let rows = if planar { 2 } else { 4 };
             tr.add_constraints(
                 cone,
@@ -741,7 +767,9 @@ fn contact_terms(
     let v = tr.layout().block("v").expect("the v block");
     let a = tr.layout().block("a").expect("the a block");
     let mut accel: std::collections::BTreeMap<(usize, Vec<usize>), Vec<usize>> = Default::default();
-    for c in 0..nc {
+    // Constant acceleration has no such mode: there the rows would over-determine.
+    let free_mode = task.task.scheme != Scheme::ConstantAcceleration;
+    for c in (0..nc).filter(|_| free_mode) {
         for (first, last) in task.schedule.phases(c) {
             // A phase that lasts to a final rest has the mode pinned there already (a = 0).
             if last == first || (last == n - 1 && task.task.final_.at_rest) {
@@ -1200,8 +1228,7 @@ fn robustness_terms(
     let nk = sturdy_robust::kappa_dim(model);
     let eps = spec.smoothing;
     let problem = crate::solve::suf_problem(task);
-    let stance =
-        |k: usize| -> Vec<bool> { (0..nc).map(|c| task.schedule.in_stance(c, k)).collect() };
+    let stance = |k: usize| -> Vec<bool> { (0..nc).map(|c| task.loaded(c, k)).collect() };
     let active = robust_active_knots(task, guess);
     let unactuated = problem.unactuated();
     let limited = problem.limited_actuators();
@@ -1270,7 +1297,7 @@ fn robustness_terms(
             let on: Vec<usize> = active
                 .iter()
                 .copied()
-                .filter(|&k| task.schedule.in_stance(c, k))
+                .filter(|&k| task.loaded(c, k))
                 .collect();
             let m = if dim == 2 { 2 } else { 4 };
             tr.add_constraints(
@@ -1370,7 +1397,7 @@ fn robust_active_knots(task: &ResolvedTask, guess: &crate::guess::Trajectory) ->
     let problem = crate::solve::suf_problem(task);
     (0..task.times.len())
         .filter(|&k| {
-            let stance: Vec<bool> = (0..nc).map(|c| task.schedule.in_stance(c, k)).collect();
+            let stance: Vec<bool> = (0..nc).map(|c| task.loaded(c, k)).collect();
             sturdy_robust::resists_every_direction(&problem, &guess.q[k], &stance)
         })
         .collect()

@@ -46,9 +46,9 @@ pub struct Verification {
     /// final torques hold the final pose).
     pub equilibrium: f64,
     /// Knot-to-knot roughness of the torques and contact forces ([`roughness`]): the largest
-    /// oscillation from knot to knot (a zig-zag or a one-knot spike; steps do not count),
-    /// relative to the signal's range over the trajectory. Contact forces count only inside
-    /// their stance phases.
+    /// oscillation from knot to knot (a zig-zag or a one-knot spike; steps do not count)
+    /// within the stretches where no contact switches, relative to the signal's range over the
+    /// trajectory.
     pub roughness: f64,
     /// [`crate::ContactRows::Stabilized`]: the largest component of the q defects'
     /// corrections `Gᵀμ` (m or rad; 0 for the exact trajectory, of the order of the scheme's
@@ -198,10 +198,20 @@ fn signal_roughness(t: &[f64], x: &[f64], inside: impl Fn(usize) -> bool) -> (f6
     worst
 }
 
-/// The roughness of the torques and of the contact forces inside their stance phases, and the
-/// roughest signal with its knot ([`Verification::roughness`]).
+/// The roughness of the torques and of the contact forces, and the roughest signal with its
+/// knot ([`Verification::roughness`]), over the windows of five knots in which no contact
+/// switches (at a touch-down or lift-off the dynamics change at once, and a torque may jump);
+/// a force also only over knots where it can be non-zero ([`ResolvedTask::loaded`]).
 pub fn roughness(task: &ResolvedTask, tr: &Trajectory) -> (f64, String) {
     let n = tr.t.len();
+    let nc = task.contacts.len();
+    let same_contacts = |k: usize| {
+        k + 1 >= n
+            || (0..nc).all(|c| task.schedule.in_stance(c, k) == task.schedule.in_stance(c, k + 1))
+    };
+    // Knot k is inside when the contacts do not switch between k and its neighbours; the
+    // window k−2..k+2 is inside when all its knots are.
+    let steady = |k: usize| (k == 0 || same_contacts(k - 1)) && same_contacts(k);
     let mut worst = (0.0, String::new());
     let mut consider = |r: (f64, usize), name: &str| {
         if !(r.0 <= worst.0) {
@@ -210,13 +220,13 @@ pub fn roughness(task: &ResolvedTask, tr: &Trajectory) -> (f64, String) {
     };
     for (i, name) in task.u_names.iter().enumerate() {
         let x: Vec<f64> = (0..n).map(|k| tr.u[k][i]).collect();
-        consider(signal_roughness(&tr.t, &x, |_| true), &format!("u.{name}"));
+        consider(signal_roughness(&tr.t, &x, steady), &format!("u.{name}"));
     }
     let dim = task.force_dim();
     for (j, name) in task.lambda_names().iter().enumerate() {
         let c = j / dim;
         let x: Vec<f64> = (0..n).map(|k| tr.lambda[k][j]).collect();
-        let inside = |k: usize| task.schedule.in_stance(c, k);
+        let inside = |k: usize| steady(k) && task.loaded(c, k);
         consider(
             signal_roughness(&tr.t, &x, inside),
             &format!("lambda.{name}"),
@@ -462,6 +472,10 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
                         - h * tr.v[k][i]
                         - h * h / 6.0 * (2.0 * tr.a[k][i] + tr.a[k + 1][i]),
                     tr.v[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
+                ),
+                (Scheme::ConstantAcceleration, _) => (
+                    tr.q[k + 1][i] - tr.q[k][i] - h * tr.v[k][i] - h * h / 2.0 * tr.a[k][i],
+                    tr.v[k + 1][i] - tr.v[k][i] - h * tr.a[k][i],
                 ),
                 (Scheme::Trapezoidal, _) => (
                     tr.q[k + 1][i] - tr.q[k][i] - h / 2.0 * (tr.v[k][i] + tr.v[k + 1][i]),

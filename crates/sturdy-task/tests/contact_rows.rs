@@ -5,10 +5,12 @@
 //! the dropped rows still come out zero to well within 1e-6 m is checked on the solved task by
 //! the f64 verifier (tests/tasks.rs checks every stance point at every knot).
 
-/// The standing task with the thesis's position rows (`contact_rows: Position`), edited.
+/// The standing task with the thesis's position rows (`contact_rows: Position`) and scheme
+/// (trapezoidal), edited.
 fn standing(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
     stabilized(|t| {
         t.contact_rows = Some(sturdy_task::ContactRows::Position);
+        t.scheme = sturdy_task::Scheme::Trapezoidal;
         edit(t);
     })
 }
