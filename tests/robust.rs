@@ -28,7 +28,7 @@ fn check_knot(
 ) -> sturdy_robust::RadiusCheck {
     let tr = &out.trajectory;
     let stance: Vec<bool> = (0..task.contacts.len())
-        .map(|c| task.schedule.in_stance(c, k))
+        .map(|c| task.loaded(c, k))
         .collect();
     let knot = sturdy_robust::KnotState {
         q: &tr.q[k],
@@ -74,7 +74,9 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
         );
         // The exact (unsmoothed) ρ never exceeds the true radius; the NLP's rows are relaxed
         // by the slack where it is negative, so its ρ may exceed the radius by that much.
-        let tol = 1e-6 * check.radius.max(1.0);
+        // Relative 1e-6, and 1e-5 N absolute: the cone program's and the LPs' accuracy where
+        // both are zero (a knot on one contact).
+        let tol = 1e-6 * check.radius + 1e-5;
         assert!(
             rho <= check.radius + robust.slack[k].abs() + tol,
             "{name} knot {k}: ρ {rho} > radius {} (slack {})",
@@ -83,7 +85,9 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
         );
         assert!(
             metric[k].rho <= check.radius + tol,
-            "{name} knot {k}: exact ρ > radius"
+            "{name} knot {k}: exact ρ {} > radius {}",
+            metric[k].rho,
+            check.radius
         );
         if check.radius > 0.0 {
             worst_ratio = worst_ratio.min(rho / check.radius);
@@ -99,8 +103,8 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
 }
 
 /// The robust task's trajectory passes the LP check of ρ at every knot, and its mean exact ρ
-/// is above the non-robust trajectory's.
-fn robust_beats_non_robust(name: &str) {
+/// is at least `factor` times the non-robust trajectory's (with the task file's weights).
+fn robust_beats_non_robust(name: &str, factor: f64) {
     let (_task, out) = solve_and_check_rho(name);
     // Stage 2 measured the non-robust trajectory (its objective is −mean ρ).
     let non_robust = -out.stages[1].objective;
@@ -111,15 +115,16 @@ fn robust_beats_non_robust(name: &str) {
             .map(|m| m.rho)
             .collect::<Vec<_>>(),
     );
+    println!("{name}: mean exact ρ {robust:.2} N against {non_robust:.2} N non-robust");
     assert!(
-        robust > non_robust,
-        "{name}: robust mean ρ {robust} vs non-robust {non_robust}"
+        robust >= factor * non_robust,
+        "{name}: robust mean ρ {robust} vs non-robust {non_robust}: less than {factor} times"
     );
 }
 
 #[test]
 fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
-    robust_beats_non_robust("stand_shift_robust");
+    robust_beats_non_robust("stand_shift_robust", 3.0);
 }
 
 #[test]
@@ -253,7 +258,7 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
         &[-0.997, 0.081],
         PushDuration::Knot,
         Strategy::NonRobust,
-        20.0,
+        1000.0,
         0.1,
         sturdy_nlp::Backend::default(),
     )
@@ -358,7 +363,33 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
 
 #[test]
 fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
-    robust_beats_non_robust("walk_2m_5steps_robust");
+    robust_beats_non_robust("walk_2m_5steps_robust", 2.0);
+}
+
+/// In the double-stance phases of the walk with 30 % double stance the robust trajectory's
+/// mean exact ρ is at least twice the non-robust one's (the task file without the robustness
+/// term, measured with the same metric).
+#[test]
+fn robust_double_stance_has_twice_the_non_robust_rho() {
+    let (task, out) = solve_and_check_rho("walk_1p5m_ds30_robust");
+    let plain = solve_task(&self::task("walk_1p5m_ds30")).unwrap();
+    assert_eq!(plain.status, sturdy_nlp::Status::Optimal);
+    let before = sturdy_task::robustness_metric(&task, &plain.trajectory).unwrap();
+    let after = out.metric.as_ref().unwrap();
+    let foot = |k: usize, side: &str| {
+        (0..task.contacts.len())
+            .any(|c| task.contacts[c].name.starts_with(side) && task.schedule.in_stance(c, k))
+    };
+    let double: Vec<usize> = (0..task.times.len())
+        .filter(|&k| foot(k, "l_") && foot(k, "r_"))
+        .collect();
+    assert!(double.len() > 20, "{} double-stance knots", double.len());
+    let mean_over = |m: &[sturdy_robust::KnotRobustness]| {
+        double.iter().map(|&k| m[k].rho).sum::<f64>() / double.len() as f64
+    };
+    let (robust, non_robust) = (mean_over(after), mean_over(&before));
+    println!("double stance: mean exact ρ {robust:.2} N against {non_robust:.2} N non-robust");
+    assert!(robust >= 2.0 * non_robust, "{robust} vs {non_robust}");
 }
 
 #[test]

@@ -306,9 +306,9 @@ fn bad_values_are_errors_that_name_their_place() {
         ),
         (
             "negative_cost",
-            "force: 0.01",
-            "force: -0.01",
-            "costs.force: -0.01",
+            "force: 0.1",
+            "force: -0.1",
+            "costs.force: -0.1",
         ),
         (
             "nan_guess",

@@ -311,6 +311,8 @@ pub fn feasibility_replan(
     costs.torque *= 1e-6;
     costs.force *= 1e-6;
     costs.acceleration *= 1e-6;
+    costs.torque_rate *= 1e-6;
+    costs.force_rate *= 1e-6;
     costs.track.iter_mut().for_each(|t| t.weight *= 1e-6);
     let options = warm_options(&sub, None);
     // A robust re-plan's trajectory carries its K̄, ρ and slack, which this re-plan has not.

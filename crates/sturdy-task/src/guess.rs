@@ -113,7 +113,7 @@ fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
     let lambda = (0..n)
         .map(|k| {
             let stance: Vec<usize> = (0..task.contacts.len())
-                .filter(|&c| task.schedule.in_stance(c, k))
+                .filter(|&c| task.loaded(c, k))
                 .collect();
             let mut l = vec![0.0; task.contacts.len() * dim];
             for &c in &stance {

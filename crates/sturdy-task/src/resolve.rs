@@ -103,6 +103,17 @@ impl ResolvedTask {
     pub fn h(&self, k: usize) -> f64 {
         self.times[k + 1] - self.times[k]
     }
+    /// The robot's weight `m g` (N): the scale of the contact forces' and ρ's cost terms.
+    pub fn body_weight(&self) -> f64 {
+        self.model.total_mass() * 9.81
+    }
+    /// The scale of each actuated torque in the cost: its limit, or 1 N m where it has none.
+    pub fn torque_scales(&self) -> Vec<f64> {
+        self.u_limit
+            .iter()
+            .map(|&l| if l.is_finite() && l > 0.0 { l } else { 1.0 })
+            .collect()
+    }
     /// Whether contact `c` can carry a force at knot `k`: in stance, and under
     /// [`Scheme::ConstantAcceleration`] (where the knot's force acts over the interval after
     /// it) in stance at the next knot too, so that a point does not push over the interval in

@@ -71,7 +71,7 @@ pub struct Task {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Robustness {
-    /// `w_ρ` of Eq 31a (per N of the radius, time-averaged as the other costs).
+    /// `w_ρ` of Eq 31a, per body weight `m g` of the radius (time-averaged as the other costs).
     #[serde(default = "one")]
     pub weight: f64,
     /// `w_s` of Eq 31a (per N² of the slack).
@@ -337,8 +337,9 @@ pub enum Condition {
     Relative(f64),
 }
 
-/// Cost terms of the objective, each averaged over the knots as Eq 9a:
-/// `1/N Σ_k (w_u uᵀu + w_λ λᵀλ + w_a aᵀa + Σ w_j (q_j − target_j)²)`.
+/// Cost terms of the objective, each dimensionless and averaged over the knots as Eq 9a:
+/// `Σ_k ω_k (w_u Σ (u_j/ū_j)² + w_λ ‖λ‖²/(m g)² + w_a ‖a‖²/g² + Σ w_j (q_j − target_j)²)`
+/// with `ū_j` the torque limits (docs/tasks.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Costs {
@@ -351,12 +352,12 @@ pub struct Costs {
     /// `w_a`: generalised accelerations (regularisation).
     #[serde(default)]
     pub acceleration: f64,
-    /// Weight of the torques' change from knot to knot, `Σ_k (h_k / T) ‖u_{k+1} − u_k‖²` (per
-    /// (N m)²): damps the knot-to-knot zig-zag that the trapezoidal rule cannot see (it only
-    /// integrates `a_k + a_{k+1}`).
+    /// Weight of the torques' change from knot to knot relative to their limits,
+    /// `Σ_k (h_k / T) Σ_j ((u_{j,k+1} − u_{j,k}) / ū_j)²`.
     #[serde(default)]
     pub torque_rate: f64,
-    /// The same for the contact forces over the intervals a contact spends in stance (per N²).
+    /// The same for the contact forces relative to `m g`, over the intervals a contact spends
+    /// in stance.
     #[serde(default)]
     pub force_rate: f64,
     /// Tracking of coordinate targets.

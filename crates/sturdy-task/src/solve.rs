@@ -226,8 +226,10 @@ pub fn robustness_metric(
     let per_knot: Vec<Result<KnotRobustness, TaskError>> = (0..task.times.len())
         .into_par_iter()
         .map(|k| {
+            // The contacts that can carry a force at the knot (its stance points, less those
+            // that lift off next under constant acceleration).
             let stance: Vec<bool> = (0..task.contacts.len())
-                .map(|c| task.schedule.in_stance(c, k))
+                .map(|c| task.loaded(c, k))
                 .collect();
             let knot = KnotState {
                 q: &trajectory.q[k],

@@ -1125,24 +1125,36 @@ fn cost_terms(
     weight: impl Fn(usize) -> f64 + Copy,
 ) {
     let costs = &task.task.costs;
-    let sq = |x: &[Var]| x.iter().fold(Var::from_f64(0.0), |s, &y| s + y * y);
+    // Σ (x_i / scale_i)², each term dimensionless (docs/tasks.md, costs).
+    let sq = |x: &[Var], scale: &[f64]| {
+        x.iter().zip(scale).fold(Var::from_f64(0.0), |s, (&y, &c)| {
+            s + y * y * Var::from_f64(1.0 / (c * c))
+        })
+    };
+    let nv = task.model.nv;
     let mut squares = Vec::new();
     if let (Some(ub), true) = (p.u, costs.torque != 0.0) {
-        squares.push(("cost.torque", ub, costs.torque));
+        squares.push(("cost.torque", ub, costs.torque, task.torque_scales()));
     }
     if let (Some(lb), true) = (p.lambda, costs.force != 0.0) {
-        squares.push(("cost.force", lb, costs.force));
+        let n = task.contacts.len() * task.force_dim();
+        squares.push(("cost.force", lb, costs.force, vec![task.body_weight(); n]));
     }
     if costs.acceleration != 0.0 {
-        squares.push(("cost.acceleration", p.a, costs.acceleration));
+        squares.push((
+            "cost.acceleration",
+            p.a,
+            costs.acceleration,
+            vec![GRAVITY; nv],
+        ));
     }
-    for (name, block, w) in squares {
+    for (name, block, w, scale) in squares {
         let t = tr.add_term(Term::trace(
             &format!("{name}{suffix}"),
             tr.layout(),
             &[(0, block)],
             0,
-            |b, _| vec![sq(b[0]) * Var::from_f64(w)],
+            |b, _| vec![sq(b[0], &scale) * Var::from_f64(w)],
         ));
         tr.add_cost(t, knots, |_| vec![], weight);
     }
@@ -1168,17 +1180,17 @@ fn rate_terms(tr: &mut Transcription, task: &ResolvedTask, p: PointBlocks) {
                   name: &str,
                   block: Block,
                   w: f64,
-                  rows: Vec<usize>| {
+                  rows: Vec<(usize, f64)>| {
         Term::trace(name, layout, &[(0, block), (1, block)], 0, |b, _| {
-            let s = rows.iter().fold(Var::from_f64(0.0), |s, &i| {
-                let d = b[1][i] - b[0][i];
+            let s = rows.iter().fold(Var::from_f64(0.0), |s, &(i, c)| {
+                let d = (b[1][i] - b[0][i]) * Var::from_f64(1.0 / c);
                 s + d * d
             });
             vec![s * Var::from_f64(w)]
         })
     };
     if let (Some(ub), true) = (p.u, costs.torque_rate != 0.0) {
-        let rows = (0..task.actuated.len()).collect();
+        let rows = task.torque_scales().into_iter().enumerate().collect();
         let t = change(tr.layout(), "cost.torque_rate", ub, costs.torque_rate, rows);
         let t = tr.add_term(t);
         tr.add_cost(t, &intervals, |_| vec![], weight);
@@ -1196,7 +1208,11 @@ fn rate_terms(tr: &mut Transcription, task: &ResolvedTask, p: PointBlocks) {
             }
         }
         for (on, knots) in groups {
-            let rows = on.iter().flat_map(|&c| c * dim..(c + 1) * dim).collect();
+            let rows = on
+                .iter()
+                .flat_map(|&c| c * dim..(c + 1) * dim)
+                .map(|i| (i, task.body_weight()))
+                .collect();
             let t = change(tr.layout(), "cost.force_rate", lb, costs.force_rate, rows);
             let t = tr.add_term(t);
             tr.add_cost(t, &knots, |_| vec![], weight);
@@ -1357,7 +1373,7 @@ fn robustness_terms(
             let kk = b[0].iter().fold(Var::from_f64(0.0), |s, &x| s + x * x);
             let s = b[2][0];
             vec![
-                Var::from_f64(-w_rho) * b[1][0]
+                Var::from_f64(-w_rho / task.body_weight()) * b[1][0]
                     + Var::from_f64(w_s) * s * s
                     + Var::from_f64(w_k) * kk,
             ]
@@ -1365,6 +1381,9 @@ fn robustness_terms(
     ));
     tr.add_cost(cost, &active, |_| vec![], |k| weight[k]);
 }
+
+/// Standard gravity (m/s²): the scale of the acceleration cost.
+const GRAVITY: f64 = 9.81;
 
 /// `J_comᵀ κ`: the generalised force of a push `κ` (x, z planar; x, y, z in 3D) on the CoM.
 fn com_push(
