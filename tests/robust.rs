@@ -53,9 +53,10 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     for s in &out.stages {
         assert_eq!(s.status, "Optimal", "{name} [{}]", s.name);
     }
+    // Every check of `sturdy solve`: dynamics, defects, stance points still and in place,
+    // swing clearance, limits, final equilibrium, roughness.
     let v = verify(&task, &out.trajectory);
-    assert!(v.dynamics < 1e-6 && v.defect < 1e-6, "{name}: {v:?}");
-    assert!(v.friction < 1e-6 && v.torque < 1e-6, "{name}: {v:?}");
+    assert_eq!(v.failures(&sturdy_task::LIMITS), vec![], "{name}: {v:?}");
     let robust = out
         .trajectory
         .robust
@@ -67,8 +68,9 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     for k in 0..tr.t.len() {
         let rho = robust.rho[k];
         let check = check_knot(&task, &out, k, rho, 360);
+        // A ρ within the solvers' accuracy of 0 (the bound ρ >= 0 met from inside) is 0.
         assert!(
-            check.absorbed,
+            check.absorbed || rho < 1e-5,
             "{name} knot {k}: a push of 0.99 ρ = {:.3} N is not absorbed in every direction: {check:?}",
             0.99 * rho
         );

@@ -74,7 +74,14 @@ fn solve_and_check(name: &str) -> (ResolvedTask, Trajectory) {
         "{name}: final |a| {:e}",
         v.equilibrium
     );
-    println!("{name}: roughness {:.3} ({})", v.roughness, v.roughest);
+    assert!(
+        v.roughness <= sturdy_task::ROUGHNESS_LIMIT,
+        "{name}: roughness {:.3} ({})",
+        v.roughness,
+        v.roughest
+    );
+    // And every check of `sturdy solve`, with its limits.
+    assert_eq!(v.failures(&sturdy_task::LIMITS), vec![], "{name}");
     (task, out.trajectory)
 }
 
