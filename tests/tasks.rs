@@ -420,3 +420,34 @@ fn leaving_out_the_failing_delta_w_zero_trial_keeps_every_step() {
     println!("factorisations: {fewer} with the second trial first, {more} without");
     assert!(fewer < more, "{fewer} factorisations against {more}");
 }
+
+/// A converged solve whose trajectory fails the independent check is not a success: the
+/// result's status says `CheckFailed` and names the failed items (the CLI then exits with 2).
+#[test]
+fn a_trajectory_that_fails_the_check_is_reported_as_failed() {
+    let task = task("stand_shift");
+    let mut out = solve_task(&task).unwrap();
+    assert_eq!(out.status, Status::Optimal);
+    let good = sturdy_task::ResultFile::new(&task, &out);
+    assert_eq!(good.status, "Optimal");
+    assert!(good.check.passed(), "{}", good.check.failed_summary());
+    // Lift the whole robot 1 mm at one knot: the feet leave the ground, the defects break.
+    let z = task.q_names.iter().position(|n| n == "base_z").unwrap();
+    out.trajectory.q[20][z] += 1e-3;
+    let bad = sturdy_task::ResultFile::new(&task, &out);
+    assert_eq!(bad.status, "CheckFailed");
+    let failed: Vec<&str> = bad.check.failed.iter().map(|f| f.check.as_str()).collect();
+    for item in ["defect", "stance_height"] {
+        assert!(failed.contains(&item), "{item} not in {failed:?}");
+    }
+    let height = bad
+        .check
+        .failed
+        .iter()
+        .find(|f| f.check == "stance_height")
+        .unwrap();
+    assert!(
+        (height.value - 1e-3).abs() < 1e-4 && height.limit == 1e-6,
+        "{height:?}"
+    );
+}

@@ -140,3 +140,71 @@ fn friction_cone_rows_admit_exactly_the_cone() {
         }
     }
 }
+
+/// `contact_jacobians` against central differences of `contact_positions` (both models have
+/// q̇ = v: scalar joints only), and `J v` against `contact_velocities`, for points with offsets.
+#[test]
+fn contact_jacobians_match_finite_differences_and_velocities() {
+    for (name, base, feet) in [
+        ("planar_biped", FloatingBase::None, ["l_heel", "r_toe"]),
+        (
+            "biped3d",
+            FloatingBase::EulerZyx,
+            ["l_heel_inner", "r_toe_outer"],
+        ),
+    ] {
+        let model = robot(name, base);
+        assert_eq!(model.nq, model.nv, "{name}");
+        let contacts: Vec<ContactPoint> = feet
+            .iter()
+            .zip([[0.03, -0.01, 0.02], [-0.02, 0.04, 0.0]])
+            .map(|(f, offset)| ContactPoint {
+                name: f.to_string(),
+                frame: model.frame_index(f).unwrap(),
+                offset,
+            })
+            .collect();
+        let (nv, rows) = (model.nv, [0, 1, 2]);
+        let mut data = Data::<f64>::new(&model);
+        let mut seed = 7;
+        for _ in 0..5 {
+            let q: Vec<f64> = (0..model.nq).map(|_| 0.5 * lcg(&mut seed)).collect();
+            let v: Vec<f64> = (0..nv).map(|_| lcg(&mut seed)).collect();
+            let jac = sturdy_contact::contact_jacobians(&model, &mut data, &contacts, &q, &rows);
+            let h = 1e-6;
+            for col in 0..nv {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[col] += h;
+                qm[col] -= h;
+                let pp = contact_positions(&model, &mut data, &contacts, &qp);
+                let pm = contact_positions(&model, &mut data, &contacts, &qm);
+                for c in 0..contacts.len() {
+                    let d = pp[c] - pm[c];
+                    let fd = [d.x(), d.y(), d.z()];
+                    for (i, &r) in rows.iter().enumerate() {
+                        let j = jac[(c * rows.len() + i) * nv + col];
+                        let e = (j - fd[r] / (2.0 * h)).abs();
+                        assert!(
+                            e < 1e-7,
+                            "{name} point {c} row {r} column {col}: {j} vs FD, {e}"
+                        );
+                    }
+                }
+            }
+            let vel = sturdy_contact::contact_velocities(&model, &mut data, &contacts, &q, &v);
+            for c in 0..contacts.len() {
+                let w = [vel[c].x(), vel[c].y(), vel[c].z()];
+                for (i, &r) in rows.iter().enumerate() {
+                    let jv: f64 = (0..nv)
+                        .map(|k| jac[(c * rows.len() + i) * nv + k] * v[k])
+                        .sum();
+                    assert!(
+                        (jv - w[r]).abs() < 1e-12,
+                        "{name} point {c} row {r}: {jv} vs {}",
+                        w[r]
+                    );
+                }
+            }
+        }
+    }
+}
