@@ -433,3 +433,28 @@ fn the_3d_biped_solves_with_the_robustness_term() {
         );
     }
 }
+
+/// The sweep's trade-off: more ρ costs more effort, each point is checked, and the w_ρ = 0
+/// point is the non-robust trajectory (the same mean ρ as the pipeline's stage 2).
+#[test]
+fn the_sweep_trades_effort_for_rho() {
+    let task = task("stand_shift_robust");
+    let sweep =
+        sturdy_task::sweep_weights(&task, &[0.0, 20.0], sturdy_nlp::Backend::default(), &|_| {})
+            .unwrap();
+    let (plain, robust) = (&sweep.points[0], &sweep.points[1]);
+    assert!(plain.passed && robust.passed);
+    assert!((plain.mean_rho + sweep.shared[1].objective).abs() < 1e-9 * plain.mean_rho);
+    assert!(
+        robust.mean_rho >= 3.0 * plain.mean_rho,
+        "{} vs {}",
+        robust.mean_rho,
+        plain.mean_rho
+    );
+    assert!(
+        robust.effort > plain.effort,
+        "{} vs {}",
+        robust.effort,
+        plain.effort
+    );
+}

@@ -52,12 +52,17 @@ enum Command {
         backend: String,
     },
     /// The weight sweep (Fig 3): the robust pipeline for several w_ρ from one shared
-    /// non-robust solve; writes sweep.json, sweep.csv, suf_per_weight.csv and plots.
+    /// non-robust solve; writes sweep.json, sweep.csv (mean ρ and effort per weight),
+    /// suf_per_weight.csv and plots (pareto.svg: mean ρ against effort).
     Sweep {
         /// The task file (RON); its robustness options, with w_ρ replaced.
         task: PathBuf,
         /// The weights w_ρ, comma-separated (0: the non-robust trajectory).
-        #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,2,5")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0,0.01,0.03,0.1,0.3,1,3,10,30,100"
+        )]
         weights: Vec<f64>,
         /// Output folder (default: results/<task name>/sweep).
         #[arg(long)]

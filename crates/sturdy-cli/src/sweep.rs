@@ -32,14 +32,16 @@ pub fn run(
     let t0 = std::time::Instant::now();
     let sweep = sweep_weights(&task, weights, backend, &|p| {
         let line = format!(
-            "  w_ρ = {:<5}: {} {}, mean ρ {:.2} N",
+            "  w_ρ = {:<5}: {} {}, mean ρ {:.2} N, effort {:.4}{}",
             p.weight,
             p.status,
             p.stage
                 .as_ref()
                 .map(|s| format!("after {} iterations in {:.2} s", s.iterations, s.solve_time))
                 .unwrap_or_else(|| "(the non-robust trajectory)".into()),
-            p.mean_rho
+            p.mean_rho,
+            p.effort,
+            if p.passed { "" } else { ", check FAILED" }
         );
         if bar.is_hidden() {
             eprintln!("{line}");
@@ -50,16 +52,17 @@ pub fn run(
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let mut table = String::from("weight,status,iterations,solve_time,mean_rho\n");
+    let mut table = String::from("weight,status,iterations,solve_time,mean_rho,effort,check\n");
     for p in &sweep.points {
         let (it, time) = p
             .stage
             .as_ref()
             .map(|s| (s.iterations.to_string(), format!("{}", s.solve_time)))
             .unwrap_or_default();
+        let check = if p.passed { "passed" } else { "failed" };
         table.push_str(&format!(
-            "{},{},{it},{time},{}\n",
-            p.weight, p.status, p.mean_rho
+            "{},{},{it},{time},{},{},{check}\n",
+            p.weight, p.status, p.mean_rho, p.effort
         ));
     }
     let mut per_knot = String::from("t");
@@ -105,6 +108,23 @@ pub fn run(
         &[],
     )
     .map_err(|e| format!("plotting: {e}"))?;
+    // The trade-off a designer chooses from: mean ρ against the effort of each optimum.
+    let mut front: Vec<(f64, f64)> = sweep
+        .points
+        .iter()
+        .map(|p| (p.effort, p.mean_rho))
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (effort, rho): (Vec<f64>, Vec<f64>) = front.into_iter().unzip();
+    let pareto = line_plot(
+        "mean ρ against effort, one point per w_ρ (Fig 3 as a trade-off)",
+        "effort: time mean of Σ (u / u_limit)²",
+        "mean ρ [N]",
+        &effort,
+        &[("optima".to_string(), &rho)],
+        &[],
+    )
+    .map_err(|e| format!("plotting: {e}"))?;
     let files = vec![
         (
             "sweep.json".to_string(),
@@ -114,6 +134,7 @@ pub fn run(
         ("suf_per_weight.csv".to_string(), per_knot.into_bytes()),
         ("suf_per_weight.svg".to_string(), suf.into_bytes()),
         ("mean_rho.svg".to_string(), fig3.into_bytes()),
+        ("pareto.svg".to_string(), pareto.into_bytes()),
     ];
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     print!("{table}");
@@ -129,5 +150,5 @@ pub fn run(
     Ok(sweep
         .points
         .iter()
-        .all(|p| p.status == "Optimal" || p.status == "Acceptable"))
+        .all(|p| p.passed && (p.status == "Optimal" || p.status == "Acceptable")))
 }

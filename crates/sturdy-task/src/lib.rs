@@ -50,6 +50,6 @@ pub use solve::{
     build, extract, metric_stage, nlp_size, robustness_metric, solve_nominal, solve_robust_from,
     solve_task, solve_task_with, suf_problem, NlpSize, Outcome, StageReport,
 };
-pub use sweep::{sweep_weights, Sweep, SweepPoint};
+pub use sweep::{effort, sweep_weights, Sweep, SweepPoint};
 pub use transcribe::{transcribe, Blocks, PointBlocks, RobustBlocks};
 pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};

@@ -23,6 +23,10 @@ pub struct SweepPoint {
     pub stage: Option<StageReport>,
     /// Mean over the knots of the exact `ρ` of the point's trajectory (N).
     pub mean_rho: f64,
+    /// The effort of the point's trajectory ([`effort`]): the other axis of the trade-off.
+    pub effort: f64,
+    /// Whether the point's trajectory passes the independent check ([`crate::LIMITS`]).
+    pub passed: bool,
     /// The exact `ρ` per knot (N).
     pub rho: Vec<f64>,
 }
@@ -72,6 +76,8 @@ pub fn sweep_weights(
                     status: format!("{status:?}"),
                     stage: None,
                     mean_rho: mean(&rho),
+                    effort: effort(task, &first),
+                    passed: passes(task, &first),
                     rho,
                 }
             } else {
@@ -92,6 +98,8 @@ pub fn sweep_weights(
                     status: format!("{s:?}"),
                     stage: Some(stage),
                     mean_rho: mean(&rho),
+                    effort: effort(&t, &traj),
+                    passed: passes(&t, &traj),
                     rho,
                 }
             };
@@ -104,4 +112,51 @@ pub fn sweep_weights(
         t: task.times.clone(),
         points: points.into_iter().collect::<Result<_, _>>()?,
     })
+}
+
+/// The effort of a trajectory: the time average of `Σ_j (u_j / ū_j)²` with the torques relative
+/// to their limits and the collocation's knot weights, the torque cost term of Eq 9a without its
+/// weight (docs/tasks.md, costs).
+pub fn effort(task: &ResolvedTask, trajectory: &Trajectory) -> f64 {
+    let n = trajectory.t.len();
+    let scale = task.torque_scales();
+    (0..n)
+        .map(|k| {
+            let before = if k > 0 { task.h(k - 1) } else { 0.0 };
+            let after = if k + 1 < n { task.h(k) } else { 0.0 };
+            let square: f64 = trajectory.u[k]
+                .iter()
+                .zip(&scale)
+                .map(|(u, s)| (u / s) * (u / s))
+                .sum();
+            0.5 * (before + after) / task.task.duration * square
+        })
+        .sum()
+}
+
+/// Whether the trajectory passes the check of `sturdy solve`.
+fn passes(task: &ResolvedTask, trajectory: &Trajectory) -> bool {
+    crate::verify(task, trajectory)
+        .failures(&crate::LIMITS)
+        .is_empty()
+}
+
+#[cfg(test)]
+mod tests {
+    /// The effort of constant torques equal to their limits is the number of torques, whatever
+    /// the knots' spacing (the weights sum to one).
+    #[test]
+    fn effort_of_torques_at_their_limits_counts_the_joints() {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tasks/walk_2m_5steps.ron");
+        let task = crate::load_task(&path).unwrap();
+        let mut tr = crate::initial_guess(&task).unwrap();
+        for u in &mut tr.u {
+            for (x, l) in u.iter_mut().zip(&task.u_limit) {
+                *x = -l;
+            }
+        }
+        let e = super::effort(&task, &tr);
+        assert!((e - task.u_limit.len() as f64).abs() < 1e-12, "{e}");
+    }
 }
