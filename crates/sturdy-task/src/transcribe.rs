@@ -632,18 +632,11 @@ fn q_defect(
         _ => {}
     }
     let model = &task.model;
-    let points: Vec<sturdy_contact::ContactPoint> = comps
-        .iter()
-        .map(|&(c, _)| task.contacts[c].clone())
-        .collect();
-    let label: Vec<String> = comps
-        .iter()
-        .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
-        .collect();
+    let (points, label) = component_points(task, comps);
     let name = if comps.is_empty() {
         "q_defect".to_string()
     } else {
-        format!("q_defect[{}]", label.join(","))
+        format!("q_defect[{label}]")
     };
     let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a), (1, p.q), (1, p.v), (1, p.a)];
     inputs.extend(mu.map(|b| (0, b)));
@@ -864,15 +857,8 @@ fn stance_velocity_terms(
         }
     }
     for (comps, knots) in groups {
-        let points: Vec<sturdy_contact::ContactPoint> = comps
-            .iter()
-            .map(|&(c, _)| task.contacts[c].clone())
-            .collect();
-        let label: Vec<String> = comps
-            .iter()
-            .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
-            .collect();
-        let name = format!("stance_velocity[{}]", label.join(","));
+        let (points, label) = component_points(task, comps);
+        let name = format!("stance_velocity[{label}]");
         let term = tr.add_term(Term::trace(
             &name,
             tr.layout(),
@@ -896,6 +882,23 @@ fn stance_velocity_terms(
             |_| (vec![0.0; rows], vec![0.0; rows]),
         );
     }
+}
+
+/// The contact point of each (contact, world axis) component, and their label for term names
+/// (`"l_heel.x,l_heel.z"`).
+fn component_points(
+    task: &ResolvedTask,
+    comps: &[(usize, usize)],
+) -> (Vec<sturdy_contact::ContactPoint>, String) {
+    let points = comps
+        .iter()
+        .map(|&(c, _)| task.contacts[c].clone())
+        .collect();
+    let label: Vec<String> = comps
+        .iter()
+        .map(|&(c, axis)| format!("{}.{}", task.contacts[c].name, axes_label(&[axis])))
+        .collect();
+    (points, label.join(","))
 }
 
 /// `"xz"` for the axes `[0, 2]`.
