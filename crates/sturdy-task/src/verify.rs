@@ -287,20 +287,8 @@ fn check_point(
         } else {
             [l[c * dim], l[c * dim + 1], l[c * dim + 2]]
         };
-        let mut j = vec![0.0; 6 * nv];
-        frame_jacobian(model, data, task.contacts[c].frame, &mut j);
-        let origin = frame_placement(model, data, task.contacts[c].frame).trans;
-        let o = p - origin;
-        let o = [o.x(), o.y(), o.z()];
         let mut speed = [0.0; 3];
-        for col in 0..nv {
-            let lin = [j[col], j[nv + col], j[2 * nv + col]];
-            let w = [j[3 * nv + col], j[4 * nv + col], j[5 * nv + col]];
-            let vel = [
-                lin[0] + w[1] * o[2] - w[2] * o[1],
-                lin[1] + w[2] * o[0] - w[0] * o[2],
-                lin[2] + w[0] * o[1] - w[1] * o[0],
-            ];
+        for (col, vel) in point_jacobian(task, data, c).into_iter().enumerate() {
             res[col] -= vel[0] * f[0] + vel[1] * f[1] + vel[2] * f[2];
             for (s, x) in speed.iter_mut().zip(vel) {
                 *s += x * v[col];
@@ -349,6 +337,29 @@ fn check_point(
     positions
 }
 
+/// The columns of contact `c`'s world point Jacobian at the last kinematics call, from the
+/// frame Jacobian: the frame origin's linear rows plus `ω × o` for the point's offset `o`.
+fn point_jacobian(task: &ResolvedTask, data: &mut Data<f64>, c: usize) -> Vec<[f64; 3]> {
+    let (model, nv) = (&task.model, task.model.nv);
+    let frame = task.contacts[c].frame;
+    let mut j = vec![0.0; 6 * nv];
+    frame_jacobian(model, data, frame, &mut j);
+    let x = frame_placement(model, data, frame);
+    let o = point_position(task, data, c) - x.trans;
+    let o = [o.x(), o.y(), o.z()];
+    (0..nv)
+        .map(|col| {
+            let lin = [j[col], j[nv + col], j[2 * nv + col]];
+            let w = [j[3 * nv + col], j[4 * nv + col], j[5 * nv + col]];
+            [
+                lin[0] + w[1] * o[2] - w[2] * o[1],
+                lin[1] + w[2] * o[0] - w[0] * o[2],
+                lin[2] + w[0] * o[1] - w[1] * o[0],
+            ]
+        })
+        .collect()
+}
+
 /// The largest shortfall of a swing point below [`ResolvedTask::swing_height`] at the knots.
 fn clearance_shortfall(task: &ResolvedTask, positions: &[Vec<Vec3<f64>>]) -> f64 {
     let mut worst = 0.0f64;
@@ -383,20 +394,8 @@ fn stabilising_corrections(
     {
         forward_kinematics(model, data, &tr.q[k + 1]);
         for (j, &(c, axis)) in comps.iter().enumerate() {
-            let p = &task.contacts[c];
-            let mut jac = vec![0.0; 6 * nv];
-            frame_jacobian(model, data, p.frame, &mut jac);
-            let x = frame_placement(model, data, p.frame);
-            let o = x.act_point(&Vec3::new(p.offset[0], p.offset[1], p.offset[2])) - x.trans;
-            let o = [o.x(), o.y(), o.z()];
-            for (col, out) in out[k].iter_mut().enumerate() {
-                let lin = [jac[col], jac[nv + col], jac[2 * nv + col]];
-                let w = [jac[3 * nv + col], jac[4 * nv + col], jac[5 * nv + col]];
-                let vel = [
-                    lin[0] + w[1] * o[2] - w[2] * o[1],
-                    lin[1] + w[2] * o[0] - w[0] * o[2],
-                    lin[2] + w[0] * o[1] - w[1] * o[0],
-                ];
+            let columns = point_jacobian(task, data, c);
+            for (out, vel) in out[k].iter_mut().zip(columns) {
                 *out += vel[axis] * mu[k][j];
             }
         }
