@@ -678,6 +678,12 @@ pub(crate) fn solve_inner(
     // (11-21 iterations, median 14, over tiny changes of its start, where IPOPT's median is
     // 12; docs/solver.md, "When δ_c stays on").
     let mut degeneracy = Degeneracy::Undetermined;
+    // Whether the Hessian is taken as singular on the null space of the Jacobian, so that every
+    // iteration skips the δ_w = 0 trial (IPOPT's `hess_degenerate`): decided when that trial
+    // came out singular, with δ_c on, in [`DEGENERATE_ITERATIONS`] iterations in a row. Contact
+    // problems have such directions for good (the redundant forces and corrections of a foot
+    // held at two points), and there every iteration factored a singular matrix first.
+    let mut hessian_degeneracy = Degeneracy::Regular(0);
     // The tail's steps towards the matrix without δ_c (see δ_c below).
     let mut tail_backoff = TailBackoff::default();
     let mut acceptable_count = 0;
@@ -1025,6 +1031,8 @@ pub(crate) fn solve_inner(
                 && delta_w_shown > 0.0
                 && (delta_w_before > 0.0 || delta_w_trial_failed),
             delta_w_trial_failed: false,
+            skip_zero_trial: hessian_degeneracy == Degeneracy::Degenerate,
+            singular_without_delta_w: false,
         };
         let accept_wrong = options.neg_curv_test_tol > 0.0;
         let factored = correction.run(
@@ -1189,6 +1197,13 @@ pub(crate) fn solve_inner(
         degeneracy = degeneracy.after(correction.delta_c > 0.0);
         if degeneracy == Degeneracy::Degenerate && before != Degeneracy::Degenerate {
             log::debug!("constraint Jacobian taken as rank-deficient: δ_c from now on");
+        }
+        if !correction.skip_zero_trial {
+            hessian_degeneracy = hessian_degeneracy
+                .after(correction.singular_without_delta_w && correction.delta_w > 0.0);
+            if hessian_degeneracy == Degeneracy::Degenerate {
+                log::debug!("Hessian taken as singular on the null space: δ_w > 0 from now on");
+            }
         }
         if correction.delta_w > 0.0 {
             delta_w_last = correction.delta_w;
@@ -1726,6 +1741,11 @@ struct InertiaCorrection {
     second_trial_first: bool,
     /// A factorisation with δ_w > 0 had the wrong inertia in the last run.
     delta_w_trial_failed: bool,
+    /// Start at δ_w > 0 (Algorithm IC's second trial), without the δ_w = 0 one: the Hessian is
+    /// taken as singular on the null space (IPOPT's `hess_degenerate`).
+    skip_zero_trial: bool,
+    /// The δ_w = 0 factorisation of the last run was singular although δ_c was on.
+    singular_without_delta_w: bool,
 }
 
 impl InertiaCorrection {
@@ -1757,6 +1777,9 @@ impl InertiaCorrection {
         // fail; then, the second trial's δ_w while its factor is kept aside for δ_w = 0.
         let mut second_trial = false;
         let mut kept_second_trial = None;
+        if self.skip_zero_trial && self.delta_w == 0.0 && !self.raise_delta_w() {
+            return false;
+        }
         if std::mem::take(&mut self.second_trial_first)
             && !accept_wrong
             && self.delta_w == 0.0
@@ -1790,6 +1813,9 @@ impl InertiaCorrection {
             let right = inertia == self.wanted && !noise;
             self.delta_w_trial_failed |= !right && self.delta_w > 0.0;
             let too_many_negative = inertia.zero == 0 && inertia.negative > m && !noise;
+            if self.delta_w == 0.0 && self.delta_c > 0.0 && inertia.zero > 0 {
+                self.singular_without_delta_w = true;
+            }
             if std::mem::take(&mut second_trial) {
                 if right {
                     if search.proves_negative_curvature(kkt, self.delta_w, fixed, &shift[nw..]) {
