@@ -140,6 +140,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
         knot: k0,
         force: kappa.to_vec(),
         duration: PushDuration::Knot,
+        reaction: Default::default(),
     };
     let replanned = reject(
         &task,
@@ -208,6 +209,7 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
         knot: 25,
         force: vec![-300.0, 25.0],
         duration: PushDuration::Knot,
+        reaction: Default::default(),
     };
     let backend = sturdy_nlp::Backend::default();
     // The same re-plan with an iteration limit of 3: it stops far from converged.
@@ -248,7 +250,7 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
 /// last iterate; and only a `LocallyInfeasible` last re-solve makes a boundary a verdict.
 #[test]
 fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
-    use sturdy_task::{largest_push, PushDuration, Strategy};
+    use sturdy_task::{largest_push, Push, PushDuration, Strategy};
     let task = task("stand_shift");
     let reference = solve_task(&task).unwrap().trajectory;
     let mut capped = task.clone();
@@ -256,9 +258,12 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
     let found = largest_push(
         &capped,
         &reference,
-        25,
-        &[-0.997, 0.081],
-        PushDuration::Knot,
+        &Push {
+            knot: 25,
+            force: vec![-0.997, 0.081],
+            duration: PushDuration::Knot,
+            reaction: Default::default(),
+        },
         Strategy::NonRobust,
         1000.0,
         0.1,
@@ -321,6 +326,7 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
         knot: k0,
         force: direction.iter().map(|d| d * magnitude).collect(),
         duration: PushDuration::Held,
+        reaction: Default::default(),
     };
     let backend = sturdy_nlp::Backend::default();
     let start = 300.0;
@@ -457,4 +463,51 @@ fn the_sweep_trades_effort_for_rho() {
         robust.effort,
         plain.effort
     );
+}
+
+/// What ρ promises, tested by re-plans: a push held from knot 25 to the end, in the SUF
+/// direction there and just inside the smallest exact ρ of the knots it acts on, leaves the
+/// robust standing reference's own motion feasible when the torques react at the push (the
+/// SUF's premise), so that re-plan converges and passes the f64 verifier with the push in its
+/// dynamics. With the push knot's torques as planned (Eq 37g) it fails: the robust optimum
+/// rests the right knee on its limit, and the push's acceleration drives it in.
+#[test]
+fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
+    use sturdy_task::{reject, robustness_metric, Push, PushDuration, Reaction, Strategy};
+    let task = task("stand_shift_robust");
+    let reference = solve_task(&task).unwrap().trajectory;
+    let metric = robustness_metric(&task, &reference).unwrap();
+    let k0 = 25;
+    let direction = metric[k0].direction.clone().expect("a SUF direction");
+    let smallest = metric[k0..]
+        .iter()
+        .map(|m| m.rho)
+        .fold(f64::INFINITY, f64::min);
+    assert!(smallest > 200.0, "smallest ρ from knot {k0}: {smallest} N");
+    let push = |reaction| Push {
+        knot: k0,
+        force: direction.iter().map(|d| 0.95 * smallest * d).collect(),
+        duration: PushDuration::Held,
+        reaction,
+    };
+    let backend = sturdy_nlp::Backend::default();
+    let at_push = push(Reaction::AtPush);
+    let handled = reject(&task, &reference, &at_push, Strategy::NonRobust, backend).unwrap();
+    println!(
+        "{:.1} N held, torques react at the push: {} after {} iterations",
+        0.95 * smallest,
+        handled.rejection.stage.status,
+        handled.rejection.stage.iterations
+    );
+    assert!(handled.rejection.rejected(), "{:?}", handled.outcome.status);
+    let sub = sturdy_task::replan_task(&task, &reference, &at_push, Strategy::NonRobust).unwrap();
+    let v = verify(&sub, &handled.outcome.trajectory);
+    assert!(v.failures(&sturdy_task::LIMITS).is_empty(), "{v:?}");
+    let next_knot = push(Reaction::NextKnot);
+    let failed = reject(&task, &reference, &next_knot, Strategy::NonRobust, backend).unwrap();
+    println!(
+        "torques as planned at the push: {} after {} iterations",
+        failed.rejection.stage.status, failed.rejection.stage.iterations
+    );
+    assert!(!failed.rejection.rejected());
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use sturdy_nlp::Backend;
 use sturdy_task::{
     largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, verify,
-    write_files, Push, PushDuration, ResultFile, Strategy,
+    write_files, Push, PushDuration, Reaction, ResultFile, Strategy,
 };
 
 /// The arguments of `sturdy disturb`.
@@ -33,6 +33,10 @@ pub struct Args {
     /// Rejection strategy: "robust" or "non-robust".
     #[arg(long, default_value = "robust")]
     pub strategy: String,
+    /// When the torques respond: "next-knot" (the push knot's torques as planned, Eq 37g) or
+    /// "at-push" (free at the push knot within their limits, as the SUF assumes).
+    #[arg(long, default_value = "next-knot")]
+    pub reaction: String,
     /// The reference trajectory (a result.json of this task); default: solve the task.
     #[arg(long)]
     pub reference: Option<PathBuf>,
@@ -54,6 +58,15 @@ pub fn run(args: Args) -> Result<bool, String> {
         other => {
             return Err(format!(
                 "--strategy {other}: expected \"robust\" or \"non-robust\""
+            ))
+        }
+    };
+    let reaction = match args.reaction.as_str() {
+        "next-knot" => Reaction::NextKnot,
+        "at-push" => Reaction::AtPush,
+        other => {
+            return Err(format!(
+                "--reaction {other}: expected \"next-knot\" or \"at-push\""
             ))
         }
     };
@@ -119,16 +132,21 @@ pub fn run(args: Args) -> Result<bool, String> {
         let found = largest_push(
             &task,
             &reference,
-            args.knot,
-            &direction,
-            duration,
+            &Push {
+                knot: args.knot,
+                force: direction.clone(),
+                duration,
+                reaction,
+            },
             strategy,
             start,
             0.02,
             Backend::default(),
         )
         .map_err(|e| e.to_string())?;
-        println!("bisection ({:?} push, {:?} re-plan):", duration, strategy);
+        println!(
+            "bisection ({duration:?} push, {strategy:?} re-plan, torques react {reaction:?}):"
+        );
         let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
             format!(
                 "; {what} {} after {} iterations, residual {:.1e}{}",
@@ -193,7 +211,7 @@ pub fn run(args: Args) -> Result<bool, String> {
         }
         let json = serde_json::json!({
             "task": task.task.name, "knot": args.knot, "time": task.times[args.knot],
-            "direction": direction, "duration": duration, "strategy": strategy,
+            "direction": direction, "duration": duration, "strategy": strategy, "reaction": reaction,
             "reference_suf": at.rho, "result": found,
         });
         let written = write_files(
@@ -212,6 +230,7 @@ pub fn run(args: Args) -> Result<bool, String> {
         knot: args.knot,
         force: direction.iter().map(|d| d * magnitude).collect(),
         duration,
+        reaction,
     };
     let replanned = reject(&task, &reference, &push, strategy, Backend::default())
         .map_err(|e| e.to_string())?;

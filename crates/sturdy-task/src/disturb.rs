@@ -31,6 +31,18 @@ pub enum Strategy {
     NonRobust,
 }
 
+/// When the torques respond to a push.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Reaction {
+    /// From the knot after the push's: the push knot's torques stay as planned (Eq 37g, the
+    /// thesis's), so the push changes that knot's acceleration.
+    #[default]
+    NextKnot,
+    /// At the push's knot already: its torques are free within their limits, as the SUF
+    /// (Eq 30) assumes; a push within ρ then needs no change of the motion.
+    AtPush,
+}
+
 /// A push on the CoM.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Push {
@@ -40,10 +52,14 @@ pub struct Push {
     pub force: Vec<f64>,
     /// How long it lasts.
     pub duration: PushDuration,
+    /// When the torques respond to it.
+    #[serde(default)]
+    pub reaction: Reaction,
 }
 
 /// The task of re-planning `reference` from the push's knot on: knots `knot..N`, the state at
-/// the first fixed to the reference's (Eq 37c) and its torques too (37g), the final
+/// the first fixed to the reference's (Eq 37c) and its torques too (37g, unless the push's
+/// reaction is [`Reaction::AtPush`]), the final
 /// conditions as the task's (relative ones taken from the reference's first knot), the push
 /// in the dynamics, and the robustness term kept or dropped by `strategy`.
 pub fn replan_task(
@@ -114,7 +130,10 @@ pub fn replan_task(
                 _ => zeros.clone(),
             })
             .collect(),
-        first_torques: reference.u[k0].clone(),
+        first_torques: match push.reaction {
+            Reaction::NextKnot => Some(reference.u[k0].clone()),
+            Reaction::AtPush => None,
+        },
         first_velocities: reference.v[k0].clone(),
         maximise: None,
     });
@@ -380,16 +399,14 @@ pub struct LargestPush {
     pub nlp: Option<PushNlp>,
 }
 
-/// The largest push along `direction` (unit) at `knot` that the re-plan still handles, by
-/// bisection between 0 and a magnitude that fails (found by doubling from `start`), to a
-/// relative width of `tolerance`.
+/// The largest multiple of `unit` (a push whose force is a unit direction) that the re-plan
+/// still handles, by bisection between 0 and a magnitude that fails (found by doubling from
+/// `start`), to a relative width of `tolerance`.
 #[allow(clippy::too_many_arguments)]
 pub fn largest_push(
     task: &ResolvedTask,
     reference: &Trajectory,
-    knot: usize,
-    direction: &[f64],
-    duration: PushDuration,
+    unit: &Push,
     strategy: Strategy,
     start: f64,
     tolerance: f64,
@@ -402,9 +419,8 @@ pub fn largest_push(
     let mut nearest: Option<Trajectory> = None;
     let mut attempt = |magnitude: f64| -> Result<(bool, bool), TaskError> {
         let push = Push {
-            knot,
-            force: direction.iter().map(|d| d * magnitude).collect(),
-            duration,
+            force: unit.force.iter().map(|d| d * magnitude).collect(),
+            ..unit.clone()
         };
         let replanned = reject(task, reference, &push, strategy, backend)?;
         let r = replanned.rejection.clone();
@@ -525,9 +541,8 @@ pub fn largest_push_nlp(
         });
     }
     let unit = Push {
-        knot: push.knot,
         force: push.force.iter().map(|x| x / magnitude).collect(),
-        duration: push.duration,
+        ..push.clone()
     };
     let mut sub = replan_task(task, reference, &unit, start.rejection.strategy)?;
     let weight = 1e4 * start.rejection.stage.objective.abs().max(1.0) / magnitude;

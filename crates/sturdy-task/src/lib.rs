@@ -33,8 +33,8 @@ mod verify;
 
 pub use disturb::{
     feasibility_replan, largest_push, largest_push_nlp, reject, replan_task, BisectionStep,
-    FeasibilityCheck, LargestPush, Push, PushDuration, PushNlp, Rejection, Replanned, Strategy,
-    VERIFIED_TOLERANCE,
+    FeasibilityCheck, LargestPush, Push, PushDuration, PushNlp, Reaction, Rejection, Replanned,
+    Strategy, VERIFIED_TOLERANCE,
 };
 pub use error::{closest, TaskError};
 pub use guess::{initial_guess, RobustKnots, Trajectory};

@@ -66,8 +66,9 @@ pub struct ResolvedTask {
 pub struct Replan {
     /// The CoM push `κ` per knot (N; `nκ` components, zeros where there is none).
     pub push: Vec<Vec<f64>>,
-    /// The torques at the first knot, which the re-plan cannot change (Eq 37g).
-    pub first_torques: Vec<f64>,
+    /// The torques at the first knot, which the re-plan cannot change (Eq 37g); `None`: free
+    /// within their limits ([`crate::Reaction::AtPush`]).
+    pub first_torques: Option<Vec<f64>>,
     /// The velocities at the first knot (Eq 37c).
     pub first_velocities: Vec<f64>,
     /// Whether the push's magnitude is a decision variable to maximise (the largest push the

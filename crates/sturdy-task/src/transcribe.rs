@@ -239,10 +239,10 @@ pub fn transcribe(
             tr.fix(b, n - 1, &zero);
         }
     }
-    // A re-plan cannot change the first knot's torques (Eq 37g).
+    // A re-plan cannot change the first knot's torques (Eq 37g), unless they react at once.
     if let Some(r) = &task.replan {
-        if let Some(ub) = u {
-            tr.fix(ub, 0, &r.first_torques);
+        if let (Some(ub), Some(u0)) = (u, &r.first_torques) {
+            tr.fix(ub, 0, u0);
         }
         tr.fix(v, 0, &r.first_velocities);
     }

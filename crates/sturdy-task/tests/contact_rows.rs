@@ -78,6 +78,7 @@ fn a_replan_keeps_the_final_position_rows() {
         knot: 25,
         force: vec![-500.0, 40.0],
         duration: sturdy_task::PushDuration::Knot,
+        reaction: Default::default(),
     };
     let replan =
         sturdy_task::replan_task(&stand, &reference, &push, sturdy_task::Strategy::NonRobust)

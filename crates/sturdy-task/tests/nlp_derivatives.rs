@@ -76,7 +76,7 @@ fn pushed(
     let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
     resolved.replan = Some(sturdy_task::Replan {
         push: (0..11).map(push).collect(),
-        first_torques: vec![0.0; nu],
+        first_torques: Some(vec![0.0; nu]),
         first_velocities: vec![0.0; nv],
         maximise,
     });
