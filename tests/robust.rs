@@ -51,7 +51,7 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     }
     assert_eq!(out.stages.len(), 3, "{name}: three stages");
     for s in &out.stages {
-        assert_eq!(s.status, "Optimal", "{name} [{}]", s.name);
+        assert_eq!(s.status, sturdy_nlp::Status::Optimal, "{name} [{}]", s.name);
     }
     // Every check of `sturdy solve`: dynamics, defects, stance points still and in place,
     // swing clearance, limits, final equilibrium, roughness.
@@ -216,7 +216,10 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
     let mut capped = task.clone();
     capped.task.solver.max_iter = 3;
     let failed = reject(&capped, &reference, &push, Strategy::NonRobust, backend).unwrap();
-    assert_eq!(failed.rejection.stage.status, "MaxIterations");
+    assert_eq!(
+        failed.rejection.stage.status,
+        sturdy_nlp::Status::MaxIterations
+    );
     let v = verify(&failed.task, &failed.outcome.trajectory);
     assert!(
         v.dynamics > 1e-6,
@@ -282,12 +285,14 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
         match (&s.feasibility, &s.retry) {
             (Some(first), Some(retry)) => {
                 retried += 1;
-                assert!(!first.verified && first.status != "LocallyInfeasible");
+                assert!(!first.verified && first.status != sturdy_nlp::Status::LocallyInfeasible);
                 assert!(handled_before, "a retry needs another push's motion first");
                 assert_eq!(s.handled, retry.verified);
             }
             (Some(first), None) => assert!(
-                first.verified || first.status == "LocallyInfeasible" || !handled_before,
+                first.verified
+                    || first.status == sturdy_nlp::Status::LocallyInfeasible
+                    || !handled_before,
                 "an undecided re-solve at {} N was not retried",
                 s.magnitude
             ),
@@ -305,7 +310,7 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
     let last = boundary.retry.as_ref().or(boundary.feasibility.as_ref());
     assert_eq!(
         found.failure_is_infeasibility,
-        last.is_some_and(|f| f.status == "LocallyInfeasible")
+        last.is_some_and(|f| f.status == sturdy_nlp::Status::LocallyInfeasible)
     );
 }
 
@@ -344,7 +349,7 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
         "largest push as one NLP: {} after {} iterations, {} N",
         nlp.status, nlp.iterations, nlp.magnitude
     );
-    assert_eq!(nlp.status, "Optimal");
+    assert_eq!(nlp.status, sturdy_nlp::Status::Optimal);
     assert!(nlp.magnitude > start, "{} N", nlp.magnitude);
     let (sub, trajectory) = nlp.replan.as_ref().unwrap();
     let v = verify(sub, trajectory);
@@ -414,7 +419,12 @@ fn the_3d_biped_solves_with_the_robustness_term() {
     // Every stage to `Optimal` (the robust stage ended `Acceptable` before the final knot's
     // near-redundant rows went: docs/tasks.md, contact rows).
     for s in &out.stages {
-        assert!(s.status == "Optimal", "[{}]: {}", s.name, s.status);
+        assert!(
+            s.status == sturdy_nlp::Status::Optimal,
+            "[{}]: {}",
+            s.name,
+            s.status
+        );
     }
     let v = verify(&task, &out.trajectory);
     assert!(

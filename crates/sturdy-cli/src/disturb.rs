@@ -3,7 +3,7 @@
 
 use crate::solve::{check_out_folder, default_out};
 use std::path::PathBuf;
-use sturdy_nlp::Backend;
+use sturdy_nlp::{Backend, Status};
 use sturdy_task::{
     largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, verify,
     write_files, Push, PushDuration, Reaction, ResultFile, Strategy,
@@ -168,7 +168,7 @@ pub fn run(args: Args) -> Result<bool, String> {
                     });
                     describe("feasibility re-solve", f) + &retry
                 }
-                None if s.handled && s.status != "Optimal" && s.status != "Acceptable" => {
+                None if s.handled && !matches!(s.status, Status::Optimal | Status::Acceptable) => {
                     "; its last iterate verified: handled".into()
                 }
                 None => String::new(),
@@ -195,7 +195,7 @@ pub fn run(args: Args) -> Result<bool, String> {
                 nlp.status,
                 nlp.iterations,
                 nlp.magnitude,
-                if nlp.status == "Optimal" && nlp.magnitude > found.failed {
+                if nlp.status == Status::Optimal && nlp.magnitude > found.failed {
                     "; above the bisection's first failure, which was the solver's"
                 } else {
                     ""

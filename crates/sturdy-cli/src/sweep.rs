@@ -4,6 +4,7 @@ use crate::plots::{double_stance, line_plot};
 use crate::solve::{backend, check_out_folder, default_out};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use sturdy_nlp::Status;
 use sturdy_task::{load_task, sweep_weights, write_files};
 
 pub fn run(
@@ -150,5 +151,5 @@ pub fn run(
     Ok(sweep
         .points
         .iter()
-        .all(|p| p.passed && (p.status == "Optimal" || p.status == "Acceptable")))
+        .all(|p| p.passed && matches!(p.status, Status::Optimal | Status::Acceptable)))
 }

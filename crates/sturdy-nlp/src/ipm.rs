@@ -24,6 +24,7 @@ use std::time::Instant;
 
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Status {
     /// The scaled optimality error is below `tol`.
     Optimal,
@@ -51,6 +52,13 @@ pub enum Status {
     /// A bound is NaN or crosses its partner, or the starting point is not finite where no
     /// bound fixes it (IPOPT's `Invalid_Problem_Definition`).
     InvalidProblem,
+}
+
+/// The variant's name, as IPOPT's status names are printed (`Optimal`, `LocallyInfeasible`).
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self, f)
+    }
 }
 
 /// A starting point with multipliers, for warm starts (the robust pipeline and disturbance

@@ -13,8 +13,8 @@
 //!   transcription traces them into the robust NLP (Eq 31) and the f64 path evaluates them
 //!   ([`margins`]);
 //! - the exact metric at a fixed trajectory, a second-order-cone program per knot solved by
-//!   Clarabel without any smoothing ([`suf_radius`], Eq 30 without `ε` and slack), and the SUF
-//!   direction (Eq 32-36);
+//!   Clarabel without any smoothing ([`suf_radius`], Eq 29: Eq 30 without `ε` and slack), and
+//!   the SUF direction (Eq 32-36);
 //! - the independent check of a radius: for a push of given direction, the largest magnitude
 //!   that *some* change of torques and contact forces absorbs, one LP per direction, with the
 //!   contact Jacobians taken from the inverse dynamics rather than from frame Jacobians

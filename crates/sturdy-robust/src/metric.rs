@@ -1,5 +1,5 @@
-//! The exact robustness metric at a fixed knot (Eq 30 without smoothing and slack), solved as
-//! a second-order-cone program by Clarabel, and the SUF direction (Eq 32-36).
+//! The exact robustness metric at a fixed knot (Eq 29: Eq 30 without smoothing and slack),
+//! solved as a second-order-cone program by Clarabel, and the SUF direction (Eq 32-36).
 
 use crate::jacobians::{force_jacobians, kappa_dim, ForceJacobians};
 use clarabel::algebra::CscMatrix;

@@ -11,7 +11,7 @@ use crate::solve::{
     extract, robustness_metric, solve_nlp, solve_stage, warm_options, Outcome, StageReport,
 };
 use serde::{Deserialize, Serialize};
-use sturdy_nlp::Backend;
+use sturdy_nlp::{Backend, Status};
 
 /// How long the push lasts (the thesis does not say).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -205,7 +205,7 @@ pub struct Rejection {
 impl Rejection {
     /// Whether the re-plan found a trajectory.
     pub fn rejected(&self) -> bool {
-        self.stage.status == "Optimal" || self.stage.status == "Acceptable"
+        matches!(self.stage.status, Status::Optimal | Status::Acceptable)
     }
 }
 
@@ -272,7 +272,7 @@ pub struct BisectionStep {
     /// Push magnitude (N).
     pub magnitude: f64,
     /// Solver status of the re-plan.
-    pub status: String,
+    pub status: Status,
     /// Its iterations.
     pub iterations: usize,
     /// For a re-plan that did not converge: the feasibility re-solve ([`feasibility_replan`])
@@ -296,7 +296,7 @@ pub struct BisectionStep {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FeasibilityCheck {
     /// Solver status of the re-solve.
-    pub status: String,
+    pub status: Status,
     /// Its iterations.
     pub iterations: usize,
     /// Whether its last iterate passes the f64 verifier (push included) to
@@ -362,7 +362,7 @@ pub fn feasibility_replan(
 pub struct PushNlp {
     /// Solver status. At `Optimal`, `magnitude` is a local maximum of the push the re-plan
     /// handles (up to where the rest of the objective's slope in α reaches `weight`).
-    pub status: String,
+    pub status: Status,
     /// The push magnitude at the last iterate (N).
     pub magnitude: f64,
     /// The magnitude of the start's push (N): the largest push whose re-plan converged.
@@ -443,7 +443,7 @@ pub fn largest_push(
             let start = nearest.as_ref().unwrap_or(&replanned.outcome.trajectory);
             let (check, motion) = feasibility_replan(task, reference, &push, start, backend)?;
             handled = check.verified;
-            let undecided = !check.verified && check.status != "LocallyInfeasible";
+            let undecided = !check.verified && check.status != Status::LocallyInfeasible;
             let mut found = check.verified.then_some(motion);
             if undecided && nearest.is_some() {
                 let (check, motion) = feasibility_replan(
@@ -472,10 +472,10 @@ pub fn largest_push(
             && retry
                 .as_ref()
                 .or(feasibility.as_ref())
-                .is_some_and(|f| f.status == "LocallyInfeasible");
+                .is_some_and(|f| f.status == Status::LocallyInfeasible);
         steps.push(BisectionStep {
             magnitude,
-            status: r.stage.status.clone(),
+            status: r.stage.status,
             iterations: r.stage.iterations,
             feasibility,
             retry,

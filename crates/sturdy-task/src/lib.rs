@@ -2,8 +2,9 @@
 //!
 //! Task files (RON) in, verified trajectories out. [`load_task`] reads and validates a task
 //! (every name checked against the robot, with the closest valid names on a typo) into a
-//! [`ResolvedTask`]; [`solve_task`] transcribes it (implicit inverse dynamics, first-order
-//! trapezoidal collocation, Eq 9 of the thesis) and solves it; [`ResultFile`] holds what is
+//! [`ResolvedTask`]; [`solve_task`] transcribes it (Eq 9 of the thesis: implicit inverse
+//! dynamics, constant acceleration over each interval by default, stabilised contact rows) and
+//! solves it; [`ResultFile`] holds what is
 //! written to result.json and trajectory.csv; [`verify`] checks a trajectory with the f64
 //! dynamics, independently of the traced path.
 //!

@@ -220,7 +220,7 @@ pub enum Scheme {
     HermiteSimpson,
 }
 
-/// How the stance points are held (Sec II-B).
+/// How the stance points are held (Eq 7a, 7b).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ContactRows {
     /// The thesis's position rows alone: each stance point's height is 0 and its place is held

@@ -29,8 +29,8 @@ pub struct NlpSize {
 pub struct StageReport {
     /// Stage name ("trajectory" for the non-robust solve of Eq 9).
     pub name: String,
-    /// Solver status (`Optimal`, `LocallyInfeasible`, ...).
-    pub status: String,
+    /// Solver status.
+    pub status: Status,
     /// Iterations (restoration included).
     pub iterations: usize,
     /// Restoration phases.
@@ -195,7 +195,7 @@ pub(crate) fn solve_nlp(
     let sol: Solution = solve_with_backend(&mut nlp, options, backend);
     let stage = StageReport {
         name: name.into(),
-        status: format!("{:?}", sol.status),
+        status: sol.status,
         iterations: sol.iterations,
         restorations: sol.restorations,
         objective: sol.objective,
@@ -213,7 +213,7 @@ pub(crate) fn solve_nlp(
     (nlp, blocks, sol, stage)
 }
 
-/// The exact robustness metric (Eq 30 without smoothing, a cone program per knot) along a
+/// The exact robustness metric (Eq 29, a cone program per knot) along a
 /// trajectory, with the SUF direction per knot.
 pub fn robustness_metric(
     task: &ResolvedTask,
@@ -288,7 +288,7 @@ pub fn metric_stage(
     );
     let stage = StageReport {
         name: "metric".into(),
-        status: "Optimal".into(),
+        status: Status::Optimal,
         iterations: 0,
         restorations: 0,
         objective: -mean,

@@ -18,7 +18,7 @@ pub struct SweepPoint {
     /// `w_ρ`.
     pub weight: f64,
     /// Status of the point's last stage.
-    pub status: String,
+    pub status: sturdy_nlp::Status,
     /// The robust stage (absent for `w_ρ = 0`, which is the non-robust trajectory).
     pub stage: Option<StageReport>,
     /// Mean over the knots of the exact `ρ` of the point's trajectory (N).
@@ -73,7 +73,7 @@ pub fn sweep_weights(
                 let rho: Vec<f64> = metric.iter().map(|m| m.rho).collect();
                 SweepPoint {
                     weight: w,
-                    status: format!("{status:?}"),
+                    status,
                     stage: None,
                     mean_rho: mean(&rho),
                     effort: effort(task, &first),
@@ -95,7 +95,7 @@ pub fn sweep_weights(
                     .collect();
                 SweepPoint {
                     weight: w,
-                    status: format!("{s:?}"),
+                    status: s,
                     stage: Some(stage),
                     mean_rho: mean(&rho),
                     effort: effort(&t, &traj),

@@ -1,5 +1,6 @@
-//! The non-robust trajectory optimisation of Eq 9, transcribed (implicit inverse dynamics,
-//! first-order trapezoidal collocation).
+//! The trajectory optimisation of Eq 9 (and Eq 31 with a robustness term, Eq 37 for a
+//! re-plan), transcribed: implicit inverse or forward dynamics, the task's collocation scheme
+//! (constant acceleration over each interval by default), contact rows, costs.
 
 use crate::resolve::ResolvedTask;
 use crate::schema::{Condition, ContactRows, DynamicsForm, Scheme};
@@ -57,7 +58,7 @@ pub struct PointBlocks {
     pub lambda: Option<Block>,
 }
 
-/// Lays out Eq 9 for the task: blocks, bounds (9b-9f, 9l), dynamics residual, trapezoidal
+/// Lays out Eq 9 for the task: blocks, bounds (9b-9f, 9l), dynamics residual, the scheme's
 /// defects (9g), contact terms (9h-9k, with the stance point held in place), the cost (9a),
 /// and the initial guess from `guess` (one row of `q, v, a, u, λ` per knot).
 pub fn transcribe(
@@ -1031,8 +1032,8 @@ fn dynamics_term(
     let contacts = &task.contacts;
     let form = task.task.dynamics;
     let (has_u, has_l) = (p.u.is_some(), p.lambda.is_some());
-    // A re-plan after a push: the push κ on the CoM is a parameter per knot (Eq 37h with
-    // `M a + h = Sᵀu + Σ J_cᵀλ_c + J_comᵀ κ`).
+    // A re-plan after a push: the push κ on the CoM is a parameter per knot, in the dynamics
+    // row `M a + h = Sᵀu + Σ J_cᵀλ_c + J_comᵀ κ` (Eq 1 with κ; it reaches Eq 37h through f).
     let nk = if task.replan.is_some() {
         sturdy_robust::kappa_dim(model)
     } else {

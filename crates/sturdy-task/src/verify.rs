@@ -16,7 +16,7 @@ pub struct Verification {
     /// Largest |RNEA(q, v, a) − Sᵀu − Σ J_cᵀ λ_c − J_comᵀ κ| over knots and coordinates (N or
     /// N m), with a re-plan's push κ (Eq 37).
     pub dynamics: f64,
-    /// Largest trapezoidal defect of q and of v.
+    /// Largest defect of q and of v under the task's scheme.
     pub defect: f64,
     /// Largest |height| of a stance point (m).
     pub stance_height: f64,

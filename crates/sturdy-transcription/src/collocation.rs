@@ -25,7 +25,7 @@ pub fn trapezoidal_defect(name: &str, layout: &Layout, y: Block, ydot: Block) ->
 }
 
 /// `g(y_{k+1}) − g(y_k)` for a function `g` of one block: holds `g` constant between
-/// consecutive knots (a stance point that must not move, Sec II-B: the position-level
+/// consecutive knots (a stance point that must not move: the position-level
 /// replacement of the velocity rows of Eq 7b, which let a point creep under trapezoidal
 /// collocation).
 pub fn hold_difference<F>(name: &str, layout: &Layout, y: Block, g: F) -> Term
