@@ -218,11 +218,9 @@ fn jacobian_of(
 }
 
 fn log_choice(forward: usize, reverse: usize) {
-    if std::env::var_os("STURDY_AD_VERBOSE").is_some() {
-        eprintln!(
-            "sturdy-ad: derivative tape {forward} ops by forward mode, {reverse} by reverse mode"
-        );
-    }
+    log::trace!(
+        "sturdy-ad: derivative tape {forward} ops by forward mode, {reverse} by reverse mode"
+    );
 }
 
 /// Removes the entries that are identically zero although simplification did not reduce them to

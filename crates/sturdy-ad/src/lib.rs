@@ -26,4 +26,4 @@ mod var;
 pub use function::{Function, SparseTape};
 pub use graph::{BinOp, Graph, Node, NodeId, UnOp};
 pub use tape::{Tape, Workspace, LANES};
-pub use var::{smooth_norm, Var};
+pub use var::Var;

@@ -125,13 +125,3 @@ impl Real for Var {
         Var(with_graph(|g| g.unary(UnOp::Abs, self.0)))
     }
 }
-
-/// The smooth norm `sqrt(Σ xᵢ² + ε²)` (differentiable at 0, unlike the Euclidean norm), for
-/// any [`Real`].
-pub fn smooth_norm<T: Real>(x: &[T], eps: f64) -> T {
-    let mut s = T::from_f64(eps * eps);
-    for &v in x {
-        s += v * v;
-    }
-    s.sqrt()
-}

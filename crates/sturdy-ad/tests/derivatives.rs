@@ -8,7 +8,8 @@ mod dual;
 
 use common::*;
 use proptest::prelude::*;
-use sturdy_ad::{smooth_norm, Function, SparseTape, Var};
+use sturdy_ad::{Function, SparseTape, Var};
+use sturdy_spatial::smooth_norm;
 use sturdy_spatial::Real;
 
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
@@ -422,7 +423,7 @@ fn program<T: Real>(steps: &[(u8, u8, u8, i8)], x: &[T]) -> Vec<T> {
             11 => a.atan2(b * b + one),
             12 => a.tanh(),
             13 => (a * a + one).powi(k as i32 % 4),
-            14 => smooth_norm(&[a, b], 0.1),
+            14 => smooth_norm(&[a, b], 0.01),
             _ => a * T::from_f64(k as f64 / 8.0) + b,
         };
         vals.push(v);

@@ -50,6 +50,10 @@ enum Command {
         /// Solver backend: sturdy (default) or, when built with the `ripopt` feature, ripopt.
         #[arg(long, default_value = "sturdy")]
         backend: String,
+        /// Write the K-th KKT matrix of the first stage's solve (default the first) to FILE, in
+        /// the Matrix Market format (the solver option `dump_kkt`).
+        #[arg(long, value_name = "FILE[:K]")]
+        dump_kkt: Option<String>,
     },
     /// The weight sweep (Fig 3): the robust pipeline for several w_ρ from one shared
     /// non-robust solve; writes sweep.json, sweep.csv (mean ρ and effort per weight),
@@ -147,7 +151,8 @@ fn main() -> ExitCode {
             out,
             no_plots,
             backend,
-        } => solve::solve(&task, out, !no_plots, &backend),
+            dump_kkt,
+        } => solve::solve(&task, out, !no_plots, &backend, dump_kkt),
         Command::Sweep {
             task,
             weights,

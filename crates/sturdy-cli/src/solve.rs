@@ -103,10 +103,14 @@ pub fn solve(
     out: Option<PathBuf>,
     plots: bool,
     backend_name: &str,
+    dump_kkt: Option<String>,
 ) -> Result<bool, String> {
     let t0 = std::time::Instant::now();
     let backend = backend(backend_name)?;
-    let task = load_task(path).map_err(|e| e.to_string())?;
+    let mut task = load_task(path).map_err(|e| e.to_string())?;
+    if dump_kkt.is_some() {
+        task.task.solver.dump_kkt = dump_kkt;
+    }
     let dir = out.unwrap_or_else(|| default_out(&task));
     check_out_folder(&dir)?;
     let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;

@@ -1,9 +1,9 @@
 //! Times the pivoting factorisation and the solve on a KKT matrix written by a solve run with
-//! `STURDY_DUMP_KKT=FILE[:K]` (Matrix Market, lower triangle), and prints a hash of the
+//! `dump_kkt` option (`sturdy solve --dump-kkt FILE[:K]`; Matrix Market, lower triangle), and prints a hash of the
 //! solution's bits, so that a change to the kernels can be checked to give identical results.
 //!
 //! ```sh
-//! STURDY_DUMP_KKT=target/walk.mtx:20 cargo run --release -- solve tasks/walk_2m_5steps.ron --no-plots
+//! cargo run --release -- solve tasks/walk_2m_5steps.ron --no-plots --dump-kkt target/walk.mtx:20
 //! cargo run --release -p sturdy-nlp --example kkt_bench -- target/walk.mtx 5153 200
 //! ```
 //!

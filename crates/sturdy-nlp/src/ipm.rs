@@ -538,7 +538,7 @@ pub(crate) fn solve_inner(
     for (k, &r) in nlp.row_of_slack.iter().enumerate() {
         kkt_pattern.push((nw + r, n + k));
     }
-    let kkt_dump = kkt_dump_request();
+    let kkt_dump = options.dump_kkt.as_deref().map(kkt_dump_request);
     let mut kkt = match KktSolver::analyze_kkt(nw + m, nw, &kkt_pattern, options.linear_solver) {
         Ok(mut k) => {
             k.set_pivot_tolerance(options.pivtol);
@@ -1954,15 +1954,12 @@ fn solve_direction_pair(
     }
 }
 
-/// `STURDY_DUMP_KKT=FILE[:K]`: write the KKT matrix of the main solve's K-th factorisation
-/// (default the first) to FILE, in the Matrix Market format. A debugging aid, read once per
-/// solve.
-fn kkt_dump_request() -> Option<(std::path::PathBuf, usize)> {
-    let spec = std::env::var("STURDY_DUMP_KKT").ok()?;
+/// The file and factorisation of [`Options::dump_kkt`]'s `FILE[:K]` (K = 1 without a number).
+fn kkt_dump_request(spec: &str) -> (std::path::PathBuf, usize) {
     let numbered = spec
         .rsplit_once(':')
         .and_then(|(path, k)| Some((path.into(), k.parse::<usize>().ok()?.max(1))));
-    Some(numbered.unwrap_or_else(|| (spec.into(), 1)))
+    numbered.unwrap_or_else(|| (spec.into(), 1))
 }
 
 /// Zeroes the multiplier steps of the constraints of fixed variables only: their KKT rows are

@@ -91,6 +91,10 @@ pub struct Options {
     pub adaptive_mu_kkterror_red_fact: f64,
     /// Adaptive strategy: on falling back to monotone mode, μ = this × average complementarity.
     pub adaptive_mu_monotone_init_factor: f64,
+    /// `FILE[:K]`: write the KKT matrix of the main solve's K-th factorisation (default the
+    /// first) to FILE in the Matrix Market format (lower triangle), for SciPy, MATLAB or the
+    /// `kkt_bench` example. A debugging aid; `sturdy solve --dump-kkt` sets it.
+    pub dump_kkt: Option<String>,
     /// Print level of the iteration log (0: none, 5: one line an iteration).
     pub print_level: u8,
 }
@@ -293,6 +297,7 @@ impl Default for Options {
             adaptive_mu_kkterror_red_fact: 0.9999,
             adaptive_mu_monotone_init_factor: 0.8,
             print_level: 5,
+            dump_kkt: None,
         }
     }
 }

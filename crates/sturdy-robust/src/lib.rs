@@ -52,9 +52,7 @@ pub mod metric;
 
 pub use check::{check_radius, largest_absorbable_push, RadiusCheck};
 pub use jacobians::{force_jacobians, kappa_dim, ForceJacobians};
-pub use margins::{
-    disturbance_map, friction_margins, smooth_norm, torque_margins, unactuated_balance,
-};
+pub use margins::{disturbance_map, friction_margins, torque_margins, unactuated_balance};
 pub use metric::{
     resists_every_direction, suf_radius, KnotRobustness, KnotState, RobustError, SufProblem,
 };

@@ -6,13 +6,7 @@
 
 use crate::jacobians::ForceJacobians;
 use sturdy_contact::friction_cone;
-use sturdy_spatial::Real;
-
-/// `sqrt(xᵀx + ε)`: the norm of Eq 22 and 25, smoothed so that its derivative exists at 0.
-/// It is at most `sqrt(ε)` above the norm, so rows using it are conservative by that much.
-pub fn smooth_norm<T: Real>(x: &[T], eps: f64) -> T {
-    x.iter().fold(T::from_f64(eps), |s, &y| s + y * y).sqrt()
-}
+use sturdy_spatial::{smooth_norm, Real};
 
 /// `G = J_λᵀ K̄_λ + J_comᵀ ρ` (nv x nκ, row-major): the generalised force that the changes of
 /// the contact forces and the push itself (per unit of `κ/ρ`) exert. Eq 20 asks

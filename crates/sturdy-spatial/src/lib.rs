@@ -32,6 +32,6 @@ mod spatial;
 pub use axis::AxisSE3;
 pub use linalg::{Mat3, Vec3};
 pub use planar::{PForce, PInertia, PMatrix, PMotion, PTransform};
-pub use real::Real;
+pub use real::{smooth_norm, Real};
 pub use space::{Axis, Planar, Space, Spatial, SpatialLink};
 pub use spatial::{Force, Inertia, Matrix6, Motion, SE3};

@@ -121,3 +121,33 @@ impl Real for f64 {
         f64::abs(self)
     }
 }
+
+/// `sqrt(xᵀx + ε)`, the Euclidean norm smoothed so that its derivative exists at 0 (the norms
+/// of the robustness rows, Eq 22 and 25): at most `sqrt(ε)` above the norm, so rows using it
+/// are conservative by that much. `ε` is in the squared units of `x`.
+pub fn smooth_norm<T: Real>(x: &[T], eps: f64) -> T {
+    x.iter().fold(T::from_f64(eps), |s, &y| s + y * y).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_norm;
+
+    /// The norm at ε = 0 (3-4-5), and within `[|x|, |x| + sqrt(ε)]` otherwise (closed form).
+    #[test]
+    fn smooth_norm_is_the_norm_raised_by_at_most_the_root_of_eps() {
+        assert_eq!(smooth_norm(&[3.0, 4.0], 0.0), 5.0);
+        assert_eq!(smooth_norm::<f64>(&[], 9.0), 3.0);
+        for (x, eps) in [
+            ([0.3f64, -1.2], 10.0f64),
+            ([1e3, 2.0], 1e-6),
+            ([0.0, 0.0], 2.5),
+        ] {
+            let norm = (x[0] * x[0] + x[1] * x[1]).sqrt();
+            let s = smooth_norm(&x, eps);
+            let want = (norm * norm + eps).sqrt();
+            assert!((s - want).abs() <= 1e-15 * want, "{s} against {want}");
+            assert!(s >= norm && s <= norm + eps.sqrt(), "{s} for {x:?}, {eps}");
+        }
+    }
+}
