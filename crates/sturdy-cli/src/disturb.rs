@@ -45,31 +45,42 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
+/// The value of `flag` among its named `choices`, or an error that lists them.
+fn choice<T: Copy>(flag: &str, value: &str, choices: &[(&str, T)]) -> Result<T, String> {
+    choices
+        .iter()
+        .find(|(name, _)| *name == value)
+        .map(|&(_, v)| v)
+        .ok_or_else(|| {
+            let names: Vec<String> = choices.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+            format!("{flag} {value}: expected {}", names.join(" or "))
+        })
+}
+
 pub fn run(args: Args) -> Result<bool, String> {
     let task = load_task(&args.task).map_err(|e| e.to_string())?;
-    let duration = match args.duration.as_str() {
-        "held" => PushDuration::Held,
-        "knot" => PushDuration::Knot,
-        other => return Err(format!("--duration {other}: expected \"held\" or \"knot\"")),
-    };
-    let strategy = match args.strategy.as_str() {
-        "robust" => Strategy::Robust,
-        "non-robust" => Strategy::NonRobust,
-        other => {
-            return Err(format!(
-                "--strategy {other}: expected \"robust\" or \"non-robust\""
-            ))
-        }
-    };
-    let reaction = match args.reaction.as_str() {
-        "next-knot" => Reaction::NextKnot,
-        "at-push" => Reaction::AtPush,
-        other => {
-            return Err(format!(
-                "--reaction {other}: expected \"next-knot\" or \"at-push\""
-            ))
-        }
-    };
+    use PushDuration::{Held, Knot};
+    let duration = choice(
+        "--duration",
+        &args.duration,
+        &[("held", Held), ("knot", Knot)],
+    )?;
+    let strategy = choice(
+        "--strategy",
+        &args.strategy,
+        &[
+            ("robust", Strategy::Robust),
+            ("non-robust", Strategy::NonRobust),
+        ],
+    )?;
+    let reaction = choice(
+        "--reaction",
+        &args.reaction,
+        &[
+            ("next-knot", Reaction::NextKnot),
+            ("at-push", Reaction::AtPush),
+        ],
+    )?;
     let n = task.times.len();
     if args.knot + 1 >= n {
         return Err(format!(
