@@ -690,7 +690,8 @@ pub(crate) fn solve_inner(
     // iteration skips the δ_w = 0 trial (IPOPT's `hess_degenerate`): decided when that trial
     // came out singular, with δ_c on, in [`DEGENERATE_ITERATIONS`] iterations in a row. Contact
     // problems have such directions for good (the redundant forces and corrections of a foot
-    // held at two points), and there every iteration factored a singular matrix first.
+    // held at two points); without the rule each of their iterations factors a singular
+    // matrix first.
     let mut hessian_degeneracy = Degeneracy::Regular(0);
     // The tail's steps towards the matrix without δ_c (see δ_c below).
     let mut tail_backoff = TailBackoff::default();
