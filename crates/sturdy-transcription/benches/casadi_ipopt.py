@@ -11,6 +11,7 @@ An optional second argument is a JSON object of IPOPT options. Prints IPOPT's lo
 summary line: status, iterations, objective, set-up and solve time.
 """
 import json
+import re
 import sys
 import time
 
@@ -45,7 +46,9 @@ def term_function(t):
             v = getattr(ca, kind)(nodes[node[1]])
         nodes.append(v)
     out = ca.vertcat(*[nodes[o] for o in t["outputs"]])
-    return ca.Function(t["name"].replace(".", "_"), [x, p], [out])
+    # CasADi's function names are identifiers: "q_defect[l_heel.x]" becomes "q_defect_l_heel_x".
+    name = re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]", "_", t["name"])).strip("_")
+    return ca.Function(name, [x, p], [out])
 
 
 def instances(z, fun, s):
