@@ -110,7 +110,7 @@ pub fn replan_task(
             condition: Condition::Value(reference.q[k0][i]),
         })
         .collect();
-    // v at the IoD: fixed through the bounds of the first knot (see transcribe's re-plan).
+    // v at the IoD: fixed through the bounds of the first knot (see `FirstKnot` in formulation/replan.rs).
     sub.final_ = task
         .final_
         .iter()

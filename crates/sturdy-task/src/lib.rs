@@ -23,13 +23,14 @@
 
 mod disturb;
 mod error;
+mod formulation;
 mod guess;
 mod resolve;
 mod results;
 mod schema;
 mod solve;
 mod sweep;
-mod transcribe;
+
 mod verify;
 
 pub use disturb::{
@@ -38,6 +39,11 @@ pub use disturb::{
     Strategy, VERIFIED_TOLERANCE,
 };
 pub use error::{closest, TaskError};
+pub use formulation::{
+    time_weights, Blocks, BoundaryConditions, Build, Collocation, Component, Contacts, Dynamics,
+    Effort, FirstKnot, Formulation, PointBlocks, PointBounds, PushMagnitude, Quantity, Rate,
+    RobustBlocks, SufRobustness, Tracking,
+};
 pub use guess::{initial_guess, RobustKnots, Trajectory};
 pub use resolve::{
     load_task, parse_task, resolve, MaximisePush, Replan, ResolvedCondition, ResolvedTask,
@@ -52,5 +58,4 @@ pub use solve::{
     solve_task, solve_task_with, suf_problem, NlpSize, Outcome, StageReport,
 };
 pub use sweep::{effort, sweep_weights, Sweep, SweepPoint};
-pub use transcribe::{transcribe, Blocks, PointBlocks, RobustBlocks};
 pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};

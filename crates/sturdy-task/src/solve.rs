@@ -1,10 +1,10 @@
 //! Solving a task: transcribe, solve, extract the trajectory.
 
 use crate::error::TaskError;
+use crate::formulation::{Blocks, Formulation};
 use crate::guess::{initial_guess, RobustKnots, Trajectory};
 use crate::resolve::ResolvedTask;
 use crate::schema::Pipeline;
-use crate::transcribe::{transcribe, Blocks};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use sturdy_nlp::{solve_with_backend, Backend, Solution, Status};
@@ -144,7 +144,7 @@ pub fn nlp_size(nlp: &TrajectoryNlp) -> NlpSize {
 pub fn build(task: &ResolvedTask) -> Result<(TrajectoryNlp, Blocks, f64), TaskError> {
     let t0 = Instant::now();
     let guess = initial_guess(task)?;
-    let (tr, blocks) = transcribe(task, &guess);
+    let (tr, blocks) = Formulation::standard(task).build(task, &guess);
     let nlp = tr.build();
     Ok((nlp, blocks, t0.elapsed().as_secs_f64()))
 }
@@ -171,7 +171,7 @@ pub(crate) fn solve_nlp(
     backend: Backend,
 ) -> (TrajectoryNlp, Blocks, Solution, StageReport) {
     let t0 = Instant::now();
-    let (tr, blocks) = transcribe(task, guess);
+    let (tr, blocks) = Formulation::standard(task).build(task, guess);
     let mut nlp = tr.build();
     let setup_time = t0.elapsed().as_secs_f64();
     let size = nlp_size(&nlp);

@@ -388,7 +388,7 @@ fn stabilising_corrections(
     let Some(mu) = &tr.correction else {
         return out;
     };
-    for (k, comps) in crate::transcribe::correction_components(task)
+    for (k, comps) in crate::formulation::correction_components(task)
         .iter()
         .enumerate()
     {

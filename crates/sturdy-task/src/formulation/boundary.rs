@@ -1,0 +1,56 @@
+//! The initial and final conditions (9e, 9f): at rest (zero velocities; at the end also zero
+//! accelerations, a static equilibrium the final torques hold), joint values or ranges, and
+//! final values relative to the initial ones.
+
+use super::{Build, Component};
+use crate::schema::Condition;
+use sturdy_transcription::Term;
+
+/// The boundary conditions at the first and last knot.
+pub struct BoundaryConditions;
+
+impl Component for BoundaryConditions {
+    fn name(&self) -> &str {
+        "boundary"
+    }
+
+    fn add(&self, b: &mut Build) {
+        let task = b.task;
+        let (n, nv) = (task.times.len(), task.model.nv);
+        let p = b.blocks.knot;
+        let tr = &mut b.tr;
+        for (knot, conds, rest) in [
+            (0, &task.initial, task.task.initial.at_rest),
+            (n - 1, &task.final_, task.task.final_.at_rest),
+        ] {
+            if rest {
+                tr.set_bounds(p.v, knot, &vec![0.0; nv], &vec![0.0; nv]);
+            }
+            // At rest at the end is a static equilibrium: the final torques hold the final pose.
+            if rest && knot == n - 1 {
+                tr.set_bounds(p.a, knot, &vec![0.0; nv], &vec![0.0; nv]);
+            }
+            for rc in conds {
+                let (lo, up) = (task.q_lower[rc.index], task.q_upper[rc.index]);
+                match rc.condition {
+                    Condition::Value(x) => tr.set_bound(p.q, knot, rc.index, x, x),
+                    Condition::Range(l, u) => {
+                        tr.set_bound(p.q, knot, rc.index, l.max(lo), u.min(up))
+                    }
+                    Condition::Relative(d) => {
+                        let i = rc.index;
+                        let name = format!("final.{}", task.q_names[i]);
+                        let rel = tr.add_term(Term::trace(
+                            &name,
+                            tr.layout(),
+                            &[(0, p.q), (n - 1, p.q)],
+                            0,
+                            |x, _| vec![x[1][i] - x[0][i]],
+                        ));
+                        tr.add_constraints(rel, &[0], |_| vec![], |_| (vec![d], vec![d]));
+                    }
+                }
+            }
+        }
+    }
+}
