@@ -166,6 +166,11 @@ fn guess_from(
         midpoints: None,
         robust: None,
         correction: None,
+        columns: reference
+            .columns
+            .iter()
+            .map(|(name, c)| (name.clone(), c[k0..].to_vec()))
+            .collect(),
     };
     if let Some(spec) = &sub.task.robustness {
         g.robust = Some(match &reference.robust {
@@ -311,8 +316,8 @@ pub struct FeasibilityCheck {
 /// handling its push: the tasks' own end-to-end tests use the same 1e-6.
 pub const VERIFIED_TOLERANCE: f64 = 1e-6;
 
-/// A failed re-plan's second chance: the non-robust re-plan of `push` with its cost weights
-/// scaled by 1e-6 (the objective then only picks among feasible motions, and keeps the
+/// A failed re-plan's second chance: the non-robust re-plan of `push` with its objective
+/// scaled by 1e-6 ([`ResolvedTask::objective_scale`]) (the objective then only picks among feasible motions, and keeps the
 /// reduced Hessian positive definite in the torques and forces), started from `start`, a
 /// re-plan trajectory from the same knot (the bisection passes the motion of its largest
 /// handled push: the nearest feasible one it knows; else the failed re-plan's last iterate). A
@@ -326,13 +331,7 @@ pub fn feasibility_replan(
     backend: Backend,
 ) -> Result<(FeasibilityCheck, Trajectory), TaskError> {
     let mut sub = replan_task(task, reference, push, Strategy::NonRobust)?;
-    let costs = &mut sub.task.costs;
-    costs.torque *= 1e-6;
-    costs.force *= 1e-6;
-    costs.acceleration *= 1e-6;
-    costs.torque_rate *= 1e-6;
-    costs.force_rate *= 1e-6;
-    costs.track.iter_mut().for_each(|t| t.weight *= 1e-6);
+    sub.objective_scale = 1e-6;
     let options = warm_options(&sub, None);
     // A robust re-plan's trajectory carries its K̄, ρ and slack, which this re-plan has not.
     let mut start = start.clone();

@@ -27,6 +27,8 @@ pub struct Trajectory {
     /// [`crate::ContactRows::Stabilized`]: the correction `μ` of each interval's q defect
     /// (one row per knot, the last unused), in the order of the held components.
     pub correction: Option<Vec<Vec<f64>>>,
+    /// The components' result columns (name, one value per knot; [`crate::Component::columns`]).
+    pub columns: Vec<(String, Vec<f64>)>,
 }
 
 /// The robustness term's variables per knot (Eq 28 and the slack of Eq 30).
@@ -132,5 +134,6 @@ fn from_poses(task: &ResolvedTask, keys: &[(f64, Vec<f64>)]) -> Trajectory {
         midpoints: None,
         robust: None,
         correction: None,
+        columns: Vec::new(),
     }
 }

@@ -40,9 +40,9 @@ pub use disturb::{
 };
 pub use error::{closest, TaskError};
 pub use formulation::{
-    time_weights, Blocks, BoundaryConditions, Build, Collocation, Component, Contacts, Dynamics,
-    Effort, FirstKnot, Formulation, PointBlocks, PointBounds, PushMagnitude, Quantity, Rate,
-    RobustBlocks, SufRobustness, Tracking,
+    time_weights, Blocks, BoundaryConditions, Build, Collocation, Component, Components, Contacts,
+    Dynamics, Effort, FirstKnot, Formulation, PointBlocks, PointBounds, PushMagnitude, Quantity,
+    Rate, RobustBlocks, Solved, SufRobustness, Tracking,
 };
 pub use guess::{initial_guess, RobustKnots, Trajectory};
 pub use resolve::{

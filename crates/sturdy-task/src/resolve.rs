@@ -1,6 +1,7 @@
 //! Reading a task file and resolving its names against the robot: the [`ResolvedTask`].
 
 use crate::error::{closest, TaskError};
+use crate::formulation::{Component, Components};
 use crate::schema::{Base, Condition, Conditions, ContactRows, ScheduleSpec, Scheme, Task};
 use std::path::{Path, PathBuf};
 use sturdy_contact::{ContactPoint, Schedule, StanceInterval};
@@ -59,6 +60,12 @@ pub struct ResolvedTask {
     pub track: Vec<(usize, f64, f64)>,
     /// A re-plan after a push (Eq 37): the push per knot and the first knot's fixed torques.
     pub replan: Option<Replan>,
+    /// Components beyond those the task file asks for, appended to every NLP made from the
+    /// task ([`ResolvedTask::add_component`]).
+    pub components: Components,
+    /// The factor on every cost term (1; the feasibility re-plan's is 1e-6, which leaves the
+    /// constraints to decide).
+    pub objective_scale: f64,
 }
 
 /// What makes a task a re-plan from an instance of disturbance (Eq 37).
@@ -88,6 +95,13 @@ pub struct MaximisePush {
 }
 
 impl ResolvedTask {
+    /// Adds `component` to every NLP made from this task, after the standard ones: the solve,
+    /// each stage of the robust pipeline, the points of a sweep and the re-plans of
+    /// `sturdy disturb` all carry it.
+    pub fn add_component(&mut self, component: impl Component + 'static) {
+        self.components.0.push(std::sync::Arc::new(component));
+    }
+
     /// Force components per contact (2 planar, 3 in 3D).
     pub fn force_dim(&self) -> usize {
         sturdy_contact::force_dim(&self.model)
@@ -668,5 +682,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         final_,
         track,
         replan: None,
+        components: Components::default(),
+        objective_scale: 1.0,
     })
 }

@@ -17,6 +17,11 @@ use std::path::{Path, PathBuf};
 pub struct Named<T>(pub Vec<(String, T)>);
 
 impl<T> Named<T> {
+    /// Whether there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
     /// The value named `name`.
     pub fn get(&self, name: &str) -> Option<&T> {
         self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
@@ -92,6 +97,9 @@ pub struct Columns {
     pub u: Named<Vec<f64>>,
     /// Contact forces, `<contact>.<axis>`.
     pub lambda: Named<Vec<f64>>,
+    /// The components' result columns ([`crate::Component::columns`]), where they have any.
+    #[serde(default, skip_serializing_if = "Named::is_empty")]
+    pub components: Named<Vec<f64>>,
 }
 
 /// Everything in result.json.
@@ -236,6 +244,7 @@ fn named_columns(task: &ResolvedTask, tr: &Trajectory) -> Columns {
         a: columns(&task.v_names, &tr.a),
         u: columns(&task.u_names, &tr.u),
         lambda: columns(&task.lambda_names(), &tr.lambda),
+        components: Named(tr.columns.clone()),
     }
 }
 
@@ -305,7 +314,8 @@ impl ResultFile {
     }
 
     /// The trajectory as CSV: `t`, then `q.<name>`, `v.<name>`, `a.<name>`, `u.<name>`,
-    /// `lambda.<contact>.<axis>`; one row a knot.
+    /// `lambda.<contact>.<axis>`, the components' columns, the robustness columns; one row a
+    /// knot.
     pub fn csv(&self) -> String {
         let tr = &self.trajectory;
         let mut header = vec!["t".to_string()];
@@ -321,6 +331,10 @@ impl ResultFile {
                 header.push(format!("{prefix}.{n}"));
                 cols.push(c);
             }
+        }
+        for (n, c) in &tr.components.0 {
+            header.push(n.clone());
+            cols.push(c);
         }
         let mut extra: Vec<Vec<f64>> = Vec::new();
         if let Some(r) = &self.robustness {
@@ -434,5 +448,6 @@ pub fn read_trajectory(path: &Path, task: &ResolvedTask) -> Result<Trajectory, T
         midpoints: None,
         robust: None,
         correction: None,
+        columns: r.trajectory.components.0.clone(),
     })
 }

@@ -1,7 +1,7 @@
 //! Solving a task: transcribe, solve, extract the trajectory.
 
 use crate::error::TaskError;
-use crate::formulation::{Blocks, Formulation};
+use crate::formulation::{Blocks, Formulation, Solved};
 use crate::guess::{initial_guess, RobustKnots, Trajectory};
 use crate::resolve::ResolvedTask;
 use crate::schema::Pipeline;
@@ -108,6 +108,7 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
             midpoints: None,
             robust: None,
             correction: None,
+            columns: Vec::new(),
         })
     });
     let robust = blocks.robust.map(|rb| crate::guess::RobustKnots {
@@ -115,7 +116,7 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
         rho: get(Some(rb.rho), n).iter().map(|r| r[0]).collect(),
         slack: get(Some(rb.slack), n).iter().map(|r| r[0]).collect(),
     });
-    Trajectory {
+    let trajectory = Trajectory {
         robust,
         t: task.times.clone(),
         q: get(Some(blocks.knot.q), n),
@@ -125,6 +126,22 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
         lambda: get(blocks.knot.lambda, n),
         midpoints,
         correction: blocks.correction.map(|b| get(Some(b), n)),
+        columns: Vec::new(),
+    };
+    let solved = Solved {
+        task,
+        layout,
+        x,
+        trajectory: &trajectory,
+    };
+    let columns = Formulation::standard(task)
+        .components()
+        .iter()
+        .flat_map(|c| c.columns(&solved))
+        .collect();
+    Trajectory {
+        columns,
+        ..trajectory
     }
 }
 

@@ -15,18 +15,14 @@ use sturdy_transcription::{
 };
 
 /// The scheme's defects, its midpoint blocks (Hermite-Simpson) and the stabilising correction.
-#[derive(Default)]
-pub struct Collocation {
-    /// Per interval, the (contact, axis) components the correction acts on.
-    corrections: Vec<Vec<(usize, usize)>>,
-}
+pub struct Collocation;
 
 impl Component for Collocation {
     fn name(&self) -> &str {
         "collocation"
     }
 
-    fn declare(&mut self, b: &mut Build) {
+    fn declare(&self, b: &mut Build) {
         let task = b.task;
         if task.task.scheme == Scheme::HermiteSimpson {
             let (nq, nv) = (task.model.nq, task.model.nv);
@@ -40,8 +36,8 @@ impl Component for Collocation {
                 lambda: (nc > 0).then(|| tr.add_block("lambda_mid", nc * task.force_dim())),
             });
         }
-        self.corrections = super::selection::stance_corrections(task, &b.selection);
-        let n_correction = self.corrections.iter().map(Vec::len).max().unwrap_or(0);
+        let corrections = super::selection::stance_corrections(task, &b.selection);
+        let n_correction = corrections.iter().map(Vec::len).max().unwrap_or(0);
         b.blocks.correction = (n_correction > 0).then(|| b.tr.add_block("mu", n_correction));
     }
 
@@ -51,6 +47,8 @@ impl Component for Collocation {
         let intervals = intervals(task);
         let h: Vec<f64> = intervals.iter().map(|&k| task.h(k)).collect();
         let (p, correction) = (b.blocks.knot, b.blocks.correction);
+        // Per interval, the (contact, axis) components the correction acts on.
+        let corrections = super::selection::stance_corrections(task, &b.selection);
         let tr = &mut b.tr;
         if let Some(m) = b.blocks.mid {
             for (y, ydot, ym, ydotm, name) in [(p.q, p.v, m.q, m.v, "q"), (p.v, p.a, m.v, m.a, "v")]
@@ -66,17 +64,14 @@ impl Component for Collocation {
             let plain: Vec<usize> = intervals
                 .iter()
                 .copied()
-                .filter(|&k| self.corrections[k].is_empty())
+                .filter(|&k| corrections[k].is_empty())
                 .collect();
             let dq = tr.add_term(q_defect(task, tr.layout(), p, correction, &[]));
             tr.add_constraints(dq, &plain, |k| vec![h[k]], |_| zeros(nv));
             let mut groups: std::collections::BTreeMap<&[(usize, usize)], Vec<usize>> =
                 Default::default();
-            for &k in intervals
-                .iter()
-                .filter(|&&k| !self.corrections[k].is_empty())
-            {
-                groups.entry(&self.corrections[k]).or_default().push(k);
+            for &k in intervals.iter().filter(|&&k| !corrections[k].is_empty()) {
+                groups.entry(&corrections[k]).or_default().push(k);
             }
             for (comps, knots) in groups {
                 let dq = tr.add_term(q_defect(task, tr.layout(), p, correction, comps));
@@ -86,7 +81,7 @@ impl Component for Collocation {
             tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
         }
         if let Some(mu) = correction {
-            self.correction_bounds(b, mu);
+            Collocation::correction_bounds(b, mu, &corrections);
         }
     }
 
@@ -118,9 +113,9 @@ impl Component for Collocation {
 impl Collocation {
     /// The correction's bounds ([`CORRECTION_BOUND`] on the components in use, 0 on the
     /// others) and starting values (the guess's, where it has them).
-    fn correction_bounds(&self, b: &mut Build, mu: Block) {
+    fn correction_bounds(b: &mut Build, mu: Block, corrections: &[Vec<(usize, usize)>]) {
         let n_correction = b.tr.layout().size(mu);
-        for (k, comps) in self.corrections.iter().enumerate() {
+        for (k, comps) in corrections.iter().enumerate() {
             for i in 0..n_correction {
                 let free = if i < comps.len() {
                     CORRECTION_BOUND

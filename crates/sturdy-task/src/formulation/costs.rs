@@ -89,7 +89,7 @@ impl Component for Effort {
                 0,
                 |x, _| vec![squares(x[0], &scale) * Var::from_f64(w)],
             ));
-            b.tr.add_cost(t, &knots, |_| vec![], |k| weight[k]);
+            b.add_cost(t, &knots, |k| weight[k]);
         }
     }
 }
@@ -112,7 +112,7 @@ impl Component for Tracking {
                         let e = x[0][i] - Var::from_f64(target);
                         vec![e * e * Var::from_f64(w)]
                     }));
-                b.tr.add_cost(t, &knots, |_| vec![], |k| weight[k]);
+                b.add_cost(t, &knots, |k| weight[k]);
             }
         }
     }
@@ -194,7 +194,7 @@ impl Component for Rate {
             (Quantity::Torque, Some(ub), _) => {
                 let rows = task.torque_scales().into_iter().enumerate().collect();
                 let t = b.tr.add_term(change(b.tr.layout(), &name, ub, w, rows));
-                b.tr.add_cost(t, &intervals(task), |_| vec![], weight);
+                b.add_cost(t, &intervals(task), weight);
             }
             (Quantity::Force, _, Some(lb)) => {
                 let dim = task.force_dim();
@@ -216,7 +216,7 @@ impl Component for Rate {
                         .map(|i| (i, task.body_weight()))
                         .collect();
                     let t = b.tr.add_term(change(b.tr.layout(), &name, lb, w, rows));
-                    b.tr.add_cost(t, &knots, |_| vec![], weight);
+                    b.add_cost(t, &knots, weight);
                 }
             }
             _ => {}

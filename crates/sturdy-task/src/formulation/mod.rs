@@ -7,7 +7,10 @@
 //! ([`Component::declare`]), then adds its rows, costs and bounds ([`Component::add`]), then,
 //! after the knots' starting values, sets the starting values it owns ([`Component::start`]).
 //! The knot points' blocks (`q, v, a, u, λ`) exist before the first pass: every formulation
-//! has them. The order of the list is the order of the rows in the NLP.
+//! has them. The order of the list is the order of the rows in the NLP. A component holds
+//! settings only, so one value is shared by every NLP built from a task: a task's own
+//! components ([`ResolvedTask::add_component`]) thereby reach every stage, sweep point and
+//! re-plan, and their [`Component::columns`] every result file.
 //!
 //! ```
 //! use sturdy_task::{Build, Component, Formulation};
@@ -31,15 +34,15 @@
 //!         }));
 //!         let weight = b.weight.clone();
 //!         let knots: Vec<usize> = (0..weight.len()).collect();
-//!         b.tr.add_cost(term, &knots, |_| vec![], |k| weight[k]);
+//!         b.add_cost(term, &knots, |k| weight[k]);
 //!     }
 //! }
 //!
-//! let task = sturdy_task::load_task("../../tasks/stand_shift.ron").unwrap();
-//! let mut formulation = Formulation::standard(&task);
-//! formulation.push(BaseHeight(1.0));
+//! let mut task = sturdy_task::load_task("../../tasks/stand_shift.ron").unwrap();
+//! // Part of every NLP made from the task from here on (solve, pipeline stages, re-plans).
+//! task.add_component(BaseHeight(1.0));
 //! let guess = sturdy_task::initial_guess(&task).unwrap();
-//! let (tr, _blocks) = formulation.build(&task, &guess);
+//! let (tr, _blocks) = Formulation::standard(&task).build(&task, &guess);
 //! let nlp = tr.build();
 //! let term = nlp.term_stats().iter().find(|t| t.name == "cost.base_height").unwrap();
 //! assert_eq!(term.instances, task.times.len());
@@ -69,7 +72,8 @@ use crate::guess::Trajectory;
 use crate::resolve::ResolvedTask;
 use crate::schema::Scheme;
 use selection::ContactSelection;
-use sturdy_transcription::{Block, Transcription};
+use std::sync::Arc;
+use sturdy_transcription::{Block, Layout, TermId, Transcription};
 
 /// The variable blocks of the transcription.
 #[derive(Clone, Copy, Debug)]
@@ -129,26 +133,80 @@ pub struct Build<'a> {
     pub(crate) selection: ContactSelection,
 }
 
+impl Build<'_> {
+    /// Adds term `term` at `knots` to the objective with the factor `scale(k)` at knot `k`,
+    /// times the task's [`ResolvedTask::objective_scale`]: every cost goes through here, so a
+    /// stage that scales the objective (the feasibility re-plan) scales every term alike.
+    pub fn add_cost(&mut self, term: TermId, knots: &[usize], scale: impl Fn(usize) -> f64) {
+        let s = self.task.objective_scale;
+        self.tr.add_cost(term, knots, |_| vec![], |k| s * scale(k));
+    }
+}
+
 /// One equation group of the NLP: its variables, rows, costs, bounds and starting values.
 /// [`Formulation::build`] calls [`declare`](Component::declare) on every component, then
 /// [`add`](Component::add) on every component, then [`start`](Component::start).
-pub trait Component {
+///
+/// A component holds its settings only: it finds the blocks it declared by name
+/// (`b.tr.layout().block(..)`), so one value serves every NLP built from it, across the stages
+/// of a pipeline and the threads of a sweep.
+pub trait Component: Send + Sync {
     /// The name in logs and docs (a term's name is its own).
     fn name(&self) -> &str;
     /// Adds the component's variable blocks with `b.tr.add_block` (and notes them in
     /// `b.blocks` where they are standard ones), before any component adds rows.
-    fn declare(&mut self, _b: &mut Build) {}
+    fn declare(&self, _b: &mut Build) {}
     /// Adds the component's rows and costs, and the bounds of the variables it constrains.
     fn add(&self, b: &mut Build);
     /// Sets starting values, after the knot points' (which overwrite values that
     /// [`Transcription::fix`] set during `add`).
     fn start(&self, _b: &mut Build) {}
+    /// Per-knot result columns (name, one value per knot), read from a solution: they go to
+    /// [`Trajectory::columns`], result.json and trajectory.csv.
+    fn columns(&self, _solved: &Solved) -> Vec<(String, Vec<f64>)> {
+        Vec::new()
+    }
+}
+
+/// A solved NLP as a component reads its results back ([`Component::columns`]).
+pub struct Solved<'a> {
+    /// The task.
+    pub task: &'a ResolvedTask,
+    /// The NLP's variable layout.
+    pub layout: &'a Layout,
+    /// The solution.
+    pub x: &'a [f64],
+    /// The knot points' values and the standard blocks' (the trajectory without columns).
+    pub trajectory: &'a Trajectory,
+}
+
+impl Solved<'_> {
+    /// The values of block `b` at every knot.
+    pub fn block(&self, b: Block) -> Vec<Vec<f64>> {
+        (0..self.layout.knots())
+            .map(|k| self.x[self.layout.range(k, b)].to_vec())
+            .collect()
+    }
+}
+
+/// Components a task carries beyond those its file asks for ([`ResolvedTask::add_component`]):
+/// [`Formulation::standard`] appends them, so they are part of every NLP made from the task:
+/// every stage of the robust pipeline, every point of a sweep, every re-plan.
+#[derive(Clone, Default)]
+pub struct Components(pub Vec<Arc<dyn Component>>);
+
+impl std::fmt::Debug for Components {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.debug_list()
+            .entries(self.0.iter().map(|c| c.name()))
+            .finish()
+    }
 }
 
 /// An NLP as a list of components, in the order of their rows.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Formulation {
-    components: Vec<Box<dyn Component>>,
+    components: Vec<Arc<dyn Component>>,
 }
 
 impl Formulation {
@@ -159,7 +217,8 @@ impl Formulation {
 
     /// The components the task asks for: Eq 9 (dynamics, the scheme's defects, contact rows
     /// and friction cones, bounds, boundary conditions, the running costs), the robustness
-    /// term of Eq 31 where the task has one, and a re-plan's Eq 37 terms.
+    /// term of Eq 31 where the task has one, a re-plan's Eq 37 terms, and then the task's
+    /// own [`Components`].
     pub fn standard(task: &ResolvedTask) -> Formulation {
         let mut f = Formulation::new();
         let replan = task.replan.as_ref();
@@ -167,7 +226,7 @@ impl Formulation {
         if let Some(m) = replan.and_then(|r| r.maximise) {
             f.push(PushMagnitude::new(m));
         }
-        f.push(Collocation::default());
+        f.push(Collocation);
         f.push(Contacts);
         f.push(PointBounds);
         if replan.is_some() {
@@ -188,12 +247,18 @@ impl Formulation {
                 f.push(SufRobustness::new(spec));
             }
         }
+        f.components.extend(task.components.0.iter().cloned());
         f
     }
 
     /// Appends a component (its rows after every other's).
     pub fn push(&mut self, component: impl Component + 'static) {
-        self.components.push(Box::new(component));
+        self.components.push(Arc::new(component));
+    }
+
+    /// The components, in order.
+    pub fn components(&self) -> &[Arc<dyn Component>] {
+        &self.components
     }
 
     /// The components' names, in order.
@@ -202,7 +267,7 @@ impl Formulation {
     }
 
     /// Composes the NLP for `task` from the starting trajectory `guess`.
-    pub fn build(&mut self, task: &ResolvedTask, guess: &Trajectory) -> (Transcription, Blocks) {
+    pub fn build(&self, task: &ResolvedTask, guess: &Trajectory) -> (Transcription, Blocks) {
         let mut tr = Transcription::new(task.times.len());
         let knot = knot_points(task, &mut tr);
         let mut b = Build {
@@ -219,7 +284,7 @@ impl Formulation {
             weight: time_weights(task),
             selection: selection::select_contact_rows(task),
         };
-        for c in &mut self.components {
+        for c in &self.components {
             c.declare(&mut b);
         }
         for c in &self.components {

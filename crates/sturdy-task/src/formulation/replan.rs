@@ -23,7 +23,7 @@ impl Component for PushMagnitude {
         "push_magnitude"
     }
 
-    fn declare(&mut self, b: &mut Build) {
+    fn declare(&self, b: &mut Build) {
         b.blocks.push_magnitude = Some(b.tr.add_block("push_magnitude", 1));
     }
 
@@ -51,7 +51,7 @@ impl Component for PushMagnitude {
             0,
             |x, _| vec![x[0][0]],
         ));
-        b.tr.add_cost(gain, &[0], |_| vec![], |_| -mp.weight);
+        b.add_cost(gain, &[0], |_| -mp.weight);
     }
 }
 

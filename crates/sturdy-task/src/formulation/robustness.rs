@@ -27,7 +27,7 @@ impl Component for SufRobustness {
         "robustness"
     }
 
-    fn declare(&mut self, b: &mut Build) {
+    fn declare(&self, b: &mut Build) {
         let task = b.task;
         let nk = sturdy_robust::kappa_dim(&task.model);
         let (nc, dim) = (task.contacts.len(), task.force_dim());
@@ -128,7 +128,7 @@ impl SufRobustness {
             },
         ));
         let weight = b.weight.clone();
-        b.tr.add_cost(cost, active, |_| vec![], |k| weight[k]);
+        b.add_cost(cost, active, |k| weight[k]);
     }
 }
 
