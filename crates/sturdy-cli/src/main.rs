@@ -54,6 +54,10 @@ enum Command {
         /// the Matrix Market format (the solver option `dump_kkt`).
         #[arg(long, value_name = "FILE[:K]")]
         dump_kkt: Option<String>,
+        /// Write every stage's NLP with its starting point to DIR/<task>_<stage>.nlp.json (the
+        /// input of the IPOPT cross-check, casadi_ipopt.py).
+        #[arg(long, value_name = "DIR")]
+        export_nlp: Option<PathBuf>,
     },
     /// The weight sweep (Fig 3): the robust pipeline for several w_ρ from one shared
     /// non-robust solve; writes sweep.json, sweep.csv (mean ρ and effort per weight),
@@ -152,7 +156,8 @@ fn main() -> ExitCode {
             no_plots,
             backend,
             dump_kkt,
-        } => solve::solve(&task, out, !no_plots, &backend, dump_kkt),
+            export_nlp,
+        } => solve::solve(&task, out, !no_plots, &backend, dump_kkt, export_nlp),
         Command::Sweep {
             task,
             weights,

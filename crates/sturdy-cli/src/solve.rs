@@ -104,6 +104,7 @@ pub fn solve(
     plots: bool,
     backend_name: &str,
     dump_kkt: Option<String>,
+    export_nlp: Option<PathBuf>,
 ) -> Result<bool, String> {
     let t0 = std::time::Instant::now();
     let backend = backend(backend_name)?;
@@ -111,6 +112,10 @@ pub fn solve(
     if dump_kkt.is_some() {
         task.task.solver.dump_kkt = dump_kkt;
     }
+    if let Some(dir) = &export_nlp {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    task.export_nlp = export_nlp;
     let dir = out.unwrap_or_else(|| default_out(&task));
     check_out_folder(&dir)?;
     let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;

@@ -66,6 +66,10 @@ pub struct ResolvedTask {
     /// The factor on every cost term (1; the feasibility re-plan's is 1e-6, which leaves the
     /// constraints to decide).
     pub objective_scale: f64,
+    /// Where to write every stage's NLP with its starting point, as
+    /// `<dir>/<task>_<stage>.nlp.json` (the IPOPT cross-check's input; `sturdy solve
+    /// --export-nlp DIR`).
+    pub export_nlp: Option<PathBuf>,
 }
 
 /// What makes a task a re-plan from an instance of disturbance (Eq 37).
@@ -684,5 +688,6 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         replan: None,
         components: Components::default(),
         objective_scale: 1.0,
+        export_nlp: None,
     })
 }

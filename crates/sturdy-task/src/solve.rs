@@ -202,9 +202,8 @@ pub(crate) fn solve_nlp(
         size.hessian_nnz,
         setup_time
     );
-    // A debugging aid: every stage's NLP (with its starting point) for the IPOPT oracle script.
-    if let Some(dir) = std::env::var_os("STURDY_EXPORT_DIR") {
-        let file = std::path::Path::new(&dir).join(format!("{}_{name}.nlp.json", task.task.name));
+    if let Some(dir) = &task.export_nlp {
+        let file = dir.join(format!("{}_{name}.nlp.json", task.task.name));
         if let Err(e) = std::fs::write(&file, nlp.export_json()) {
             log::warn!("{}: {e}", file.display());
         }

@@ -6,7 +6,7 @@ summation, or a start moved by 1e-12, can send the line search or the barrier up
 way. One run shows one draw. This script solves a task COUNT times with the value of one joint
 of its guess (every `"JOINT": VALUE` of the task's `guess`) moved by k * STEP, k = 0..COUNT-1,
 and prints the iterations of every stage per run; with --ipopt it also solves each run's
-exported NLP of one stage (`STURDY_EXPORT_DIR`) with CasADi + IPOPT (casadi_ipopt.py), so that
+exported NLP of one stage (`sturdy solve --export-nlp`) with CasADi + IPOPT (casadi_ipopt.py), so that
 both solvers see the same problems.
 
     cargo build --release
@@ -58,11 +58,10 @@ def main():
             open(task, "w").write(moved)
             export = os.path.join(tmp, "export%d" % k)
             os.makedirs(export)
-            env = dict(os.environ, STURDY_EXPORT_DIR=export) if args.ipopt else None
-            out = subprocess.run(
-                [args.sturdy, "solve", task, "--no-plots", "--out", os.path.join(tmp, "out%d" % k)],
-                capture_output=True, text=True, env=env,
-            ).stdout
+            command = [args.sturdy, "solve", task, "--no-plots", "--out", os.path.join(tmp, "out%d" % k)]
+            if args.ipopt:
+                command += ["--export-nlp", export]
+            out = subprocess.run(command, capture_output=True, text=True).stdout
             stages = re.findall(r"\[(\w[\w-]*)\]: (\w+) after (\d+) iterations", out)
             line = "k=%2d sturdy %s" % (k, " + ".join("%s %s (%s)" % (n, i, s) for n, s, i in stages))
             counts["sturdy"].append([int(i) for _, _, i in stages])
