@@ -62,7 +62,11 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
         .robust
         .as_ref()
         .expect("the robust variables");
-    let metric = out.metric.as_ref().expect("the exact metric");
+    let metric = out
+        .metric
+        .as_ref()
+        .and_then(|m| m.suf.as_ref())
+        .expect("the exact metric");
     let tr = &out.trajectory;
     let mut worst_ratio = f64::INFINITY;
     for k in 0..tr.t.len() {
@@ -110,13 +114,7 @@ fn robust_beats_non_robust(name: &str, factor: f64) {
     let (_task, out) = solve_and_check_rho(name);
     // Stage 2 measured the non-robust trajectory (its objective is −mean ρ).
     let non_robust = -out.stages[1].objective;
-    let robust = mean(
-        &out.metric
-            .unwrap()
-            .iter()
-            .map(|m| m.rho)
-            .collect::<Vec<_>>(),
-    );
+    let robust = mean(&out.metric.unwrap().value);
     println!("{name}: mean exact ρ {robust:.2} N against {non_robust:.2} N non-robust");
     assert!(
         robust >= factor * non_robust,
@@ -387,8 +385,8 @@ fn robust_double_stance_has_twice_the_non_robust_rho() {
     let (task, out) = solve_and_check_rho("walk_1p5m_ds30_robust");
     let plain = solve_task(&self::task("walk_1p5m_ds30")).unwrap();
     assert_eq!(plain.status, sturdy_nlp::Status::Optimal);
-    let before = sturdy_task::robustness_metric(&task, &plain.trajectory).unwrap();
-    let after = out.metric.as_ref().unwrap();
+    let before = sturdy_task::suf_radii(&task, &plain.trajectory).unwrap();
+    let after = out.metric.as_ref().and_then(|m| m.suf.as_ref()).unwrap();
     let foot = |k: usize, side: &str| {
         (0..task.contacts.len())
             .any(|c| task.contacts[c].name.starts_with(side) && task.schedule.in_stance(c, k))
@@ -437,7 +435,7 @@ fn the_3d_biped_solves_with_the_robustness_term() {
     );
     // κ has three components; the exact metric is checked by LPs over a Fibonacci sphere of
     // directions at every fifth knot.
-    let metric = out.metric.as_ref().unwrap();
+    let metric = out.metric.as_ref().and_then(|m| m.suf.as_ref()).unwrap();
     let tr = &out.trajectory;
     for k in (0..tr.t.len()).step_by(5) {
         assert_eq!(metric[k].kbar.len(), task.contacts.len() * 3 * 3);
@@ -483,10 +481,10 @@ fn the_sweep_trades_effort_for_rho() {
 /// rests the right knee on its limit, and the push's acceleration drives it in.
 #[test]
 fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
-    use sturdy_task::{reject, robustness_metric, Push, PushDuration, Reaction, Strategy};
+    use sturdy_task::{reject, suf_radii, Push, PushDuration, Reaction, Strategy};
     let task = task("stand_shift_robust");
     let reference = solve_task(&task).unwrap().trajectory;
-    let metric = robustness_metric(&task, &reference).unwrap();
+    let metric = suf_radii(&task, &reference).unwrap();
     let k0 = 25;
     let direction = metric[k0].direction.clone().expect("a SUF direction");
     let smallest = metric[k0..]

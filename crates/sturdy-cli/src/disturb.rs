@@ -5,8 +5,8 @@ use crate::solve::{check_out_folder, default_out};
 use std::path::PathBuf;
 use sturdy_nlp::{Backend, Status};
 use sturdy_task::{
-    largest_push, load_task, read_trajectory, reject, robustness_metric, solve_task, verify,
-    write_files, Push, PushDuration, Reaction, ResultFile, Strategy,
+    largest_push, load_task, read_trajectory, reject, solve_task, suf_radii, verify, write_files,
+    Push, PushDuration, Reaction, ResultFile, Strategy,
 };
 
 /// The arguments of `sturdy disturb`.
@@ -104,7 +104,8 @@ pub fn run(args: Args) -> Result<bool, String> {
             out.trajectory
         }
     };
-    let metric = robustness_metric(&task, &reference).map_err(|e| e.to_string())?;
+    // The push direction and the figures shown are the SUF radius's, whatever the task's measure.
+    let metric = suf_radii(&task, &reference).map_err(|e| e.to_string())?;
     let at = &metric[args.knot];
     let shown = at
         .direction

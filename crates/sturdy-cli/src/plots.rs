@@ -420,7 +420,7 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
     if !task.contacts.is_empty() {
         add("contact_forces.svg", contact_forces(task, r))?;
     }
-    if let Some(rob) = &r.robustness {
+    if let Some(rob) = &r.robustness.as_ref().filter(|rob| rob.metric == "suf") {
         let mut series = vec![("SUF magnitude (exact ρ)".to_string(), &rob.rho_exact)];
         if let Some(rho) = &rob.rho {
             series.push(("ρ of the robust NLP".to_string(), rho));
@@ -431,6 +431,21 @@ pub fn render(task: &ResolvedTask, r: &ResultFile) -> Result<Vec<(String, Vec<u8
                 "smallest unrejectable force (grey: double stance)",
                 "time [s]",
                 "force [N]",
+                t,
+                &series,
+                &double_stance(task),
+            ),
+        )?;
+    } else if let Some(rob) = &r.robustness {
+        // Another measure: its exact value and its own columns, on its label's axis.
+        let mut series = vec![(format!("{} (exact)", rob.metric), &rob.rho_exact)];
+        series.extend(rob.columns.0.iter().map(|(n, c)| (n.clone(), c)));
+        add(
+            &format!("{}.svg", rob.metric),
+            line_plot(
+                &format!("robustness: {} (grey: double stance)", rob.metric),
+                "time [s]",
+                &rob.label,
                 t,
                 &series,
                 &double_stance(task),

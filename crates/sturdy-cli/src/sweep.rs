@@ -103,7 +103,7 @@ pub fn run(
     let fig3 = line_plot(
         "mean ρ per weight (Fig 3)",
         "w_ρ",
-        "mean ρ [N]",
+        &format!("mean {}", sweep.label),
         &w,
         &[("mean ρ".to_string(), &mean)],
         &[],
@@ -120,7 +120,7 @@ pub fn run(
     let pareto = line_plot(
         "mean ρ against effort, one point per w_ρ (Fig 3 as a trade-off)",
         "effort: time mean of Σ (u / u_limit)²",
-        "mean ρ [N]",
+        &format!("mean {}", sweep.label),
         &effort,
         &[("optima".to_string(), &rho)],
         &[],

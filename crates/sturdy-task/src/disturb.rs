@@ -173,21 +173,19 @@ fn guess_from(
             .collect(),
     };
     if let Some(spec) = &sub.task.robustness {
-        g.robust = Some(match &reference.robust {
-            Some(r) => RobustKnots {
-                kbar: slice(&r.kbar),
-                rho: r.rho[k0..].to_vec(),
-                slack: r.slack[k0..].to_vec(),
-            },
+        match &reference.robust {
+            Some(r) => {
+                g.robust = Some(RobustKnots {
+                    kbar: slice(&r.kbar),
+                    rho: r.rho[k0..].to_vec(),
+                    slack: r.slack[k0..].to_vec(),
+                })
+            }
             None => {
                 let m = robustness_metric(sub, &g)?;
-                RobustKnots {
-                    kbar: m.iter().map(|x| x.kbar.clone()).collect(),
-                    rho: m.iter().map(|x| x.rho).collect(),
-                    slack: vec![-spec.smoothing.sqrt(); m.len()],
-                }
+                sub.metric.0.warm_start(&mut g, &m, spec);
             }
-        });
+        }
     }
     Ok(g)
 }
@@ -201,7 +199,7 @@ pub struct Rejection {
     pub strategy: Strategy,
     /// The solve.
     pub stage: StageReport,
-    /// The exact ρ per knot of the re-planned trajectory (from the IoD on).
+    /// The exact robustness measure per knot of the re-planned trajectory (from the IoD on).
     pub rho: Vec<f64>,
     /// The re-planned trajectory's knot times.
     pub t: Vec<f64>,
@@ -255,10 +253,7 @@ pub fn reject(
         }
         Err(e) => return Err(e),
     };
-    rejection.rho = metric
-        .iter()
-        .flat_map(|m| m.iter().map(|k| k.rho))
-        .collect();
+    rejection.rho = metric.iter().flat_map(|m| m.value.clone()).collect();
     Ok(Replanned {
         task: sub,
         outcome: Outcome {

@@ -25,6 +25,7 @@ mod disturb;
 mod error;
 mod formulation;
 mod guess;
+mod metric;
 mod resolve;
 mod results;
 mod schema;
@@ -45,6 +46,7 @@ pub use formulation::{
     Rate, RobustBlocks, Solved, SufRobustness, Tracking,
 };
 pub use guess::{initial_guess, RobustKnots, Trajectory};
+pub use metric::{suf_problem, suf_radii, Evaluation, Metric, RobustnessMetric, SufRadius};
 pub use resolve::{
     load_task, parse_task, resolve, MaximisePush, Replan, ResolvedCondition, ResolvedTask,
 };
@@ -55,7 +57,7 @@ pub use results::{
 pub use schema::*;
 pub use solve::{
     build, extract, metric_stage, nlp_size, robustness_metric, solve_nominal, solve_robust_from,
-    solve_task, solve_task_with, suf_problem, NlpSize, Outcome, StageReport,
+    solve_task, solve_task_with, NlpSize, Outcome, StageReport,
 };
 pub use sweep::{effort, sweep_weights, Sweep, SweepPoint};
 pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};

@@ -2,6 +2,7 @@
 
 use crate::error::{closest, TaskError};
 use crate::formulation::{Component, Components};
+use crate::metric::{Metric, RobustnessMetric};
 use crate::schema::{Base, Condition, Conditions, ContactRows, ScheduleSpec, Scheme, Task};
 use std::path::{Path, PathBuf};
 use sturdy_contact::{ContactPoint, Schedule, StanceInterval};
@@ -70,6 +71,9 @@ pub struct ResolvedTask {
     /// `<dir>/<task>_<stage>.nlp.json` (the IPOPT cross-check's input; `sturdy solve
     /// --export-nlp DIR`).
     pub export_nlp: Option<PathBuf>,
+    /// The robustness measure of the robust pipeline ([`ResolvedTask::set_metric`]; the SUF
+    /// radius unless set).
+    pub metric: Metric,
 }
 
 /// What makes a task a re-plan from an instance of disturbance (Eq 37).
@@ -104,6 +108,12 @@ impl ResolvedTask {
     /// `sturdy disturb` all carry it.
     pub fn add_component(&mut self, component: impl Component + 'static) {
         self.components.0.push(std::sync::Arc::new(component));
+    }
+
+    /// Makes `metric` the robustness measure of the task's robust pipeline, sweeps and
+    /// re-plans, in place of the SUF radius.
+    pub fn set_metric(&mut self, metric: impl RobustnessMetric + 'static) {
+        self.metric = Metric(std::sync::Arc::new(metric));
     }
 
     /// Force components per contact (2 planar, 3 in 3D).
@@ -689,5 +699,6 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         components: Components::default(),
         objective_scale: 1.0,
         export_nlp: None,
+        metric: Metric::default(),
     })
 }

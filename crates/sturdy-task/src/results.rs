@@ -3,6 +3,7 @@
 
 use crate::error::TaskError;
 use crate::guess::Trajectory;
+use crate::metric::RobustnessMetric;
 use crate::resolve::ResolvedTask;
 use crate::schema::Task;
 use crate::solve::{Outcome, StageReport};
@@ -11,6 +12,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use sturdy_robust::KnotRobustness;
 
 /// Named values, kept in order, written as a JSON object (`{"l_knee": [...], ...}`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -171,7 +173,7 @@ impl CheckReport {
 }
 
 /// The robustness of the trajectory per knot.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RobustnessColumns {
     /// `ρ` of the robust NLP (N; its rows are smoothed, conservative by at most sqrt(ε));
     /// absent when no robust stage ran.
@@ -180,10 +182,20 @@ pub struct RobustnessColumns {
     /// The slack `s` of the robust NLP (N).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slack: Option<Vec<f64>>,
-    /// The exact `ρ` at the trajectory: the SUF magnitude (N), from the unsmoothed cone
-    /// program per knot.
+    /// The robustness measure ([`crate::RobustnessMetric::name`]; `suf`, the SUF radius).
+    #[serde(default = "suf_name")]
+    pub metric: String,
+    /// What it measures, with the unit ([`crate::RobustnessMetric::label`]).
+    #[serde(default = "suf_label")]
+    pub label: String,
+    /// The exact measure at the trajectory per knot: for the SUF radius the SUF magnitude
+    /// `ρ` (N), from the unsmoothed cone program per knot.
     pub rho_exact: Vec<f64>,
-    /// The SUF direction per knot, per push axis (`null` where `ρ = 0`).
+    /// The measure's further columns, `<metric>.<column>`.
+    #[serde(default, skip_serializing_if = "Named::is_empty")]
+    pub columns: Named<Vec<f64>>,
+    /// The SUF direction per knot, per push axis (`null` where `ρ = 0`; empty for another
+    /// measure).
     pub suf_direction: Named<Vec<Option<f64>>>,
     /// The limit the SUF meets per knot (`"torque <actuator>"`, `"friction <contact> <row>"`).
     pub binding: Vec<Option<String>>,
@@ -191,20 +203,51 @@ pub struct RobustnessColumns {
     pub kbar: Named<Vec<f64>>,
 }
 
+fn suf_name() -> String {
+    crate::metric::SufRadius.name().into()
+}
+
+fn suf_label() -> String {
+    crate::metric::SufRadius.label().into()
+}
+
 fn robustness_columns(task: &ResolvedTask, outcome: &Outcome) -> Option<RobustnessColumns> {
-    let metric = outcome.metric.as_ref()?;
-    let axes = sturdy_contact::force_axes(&task.model);
+    let evaluation = outcome.metric.as_ref()?;
+    let measure = &task.metric.0;
     let robust = outcome.trajectory.robust.as_ref();
+    let mut columns = RobustnessColumns {
+        metric: measure.name().into(),
+        label: measure.label().into(),
+        rho: robust.map(|r| r.rho.clone()),
+        slack: robust.map(|r| r.slack.clone()),
+        rho_exact: evaluation.value.clone(),
+        columns: Named(
+            evaluation
+                .columns
+                .iter()
+                .map(|(n, c)| (format!("{}.{n}", measure.name()), c.clone()))
+                .collect(),
+        ),
+        suf_direction: Named::default(),
+        binding: Vec::new(),
+        kbar: Named::default(),
+    };
+    if let Some(suf) = &evaluation.suf {
+        suf_columns(task, suf, &mut columns);
+    }
+    Some(columns)
+}
+
+/// The SUF radius's own columns: its direction, the limit it meets, `K̄_λ`.
+fn suf_columns(task: &ResolvedTask, metric: &[KnotRobustness], out: &mut RobustnessColumns) {
+    let axes = sturdy_contact::force_axes(&task.model);
     let kbar_names: Vec<String> = task
         .lambda_names()
         .iter()
         .flat_map(|l| axes.iter().map(move |a| format!("{l}.{a}")))
         .collect();
     let kbar_rows: Vec<Vec<f64>> = metric.iter().map(|m| m.kbar.clone()).collect();
-    Some(RobustnessColumns {
-        rho: robust.map(|r| r.rho.clone()),
-        slack: robust.map(|r| r.slack.clone()),
-        rho_exact: metric.iter().map(|m| m.rho).collect(),
+    *out = RobustnessColumns {
         suf_direction: Named(
             axes.iter()
                 .enumerate()
@@ -219,7 +262,8 @@ fn robustness_columns(task: &ResolvedTask, outcome: &Outcome) -> Option<Robustne
         ),
         binding: metric.iter().map(|m| m.binding.clone()).collect(),
         kbar: columns(&kbar_names, &kbar_rows),
-    })
+        ..std::mem::take(out)
+    };
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -346,6 +390,10 @@ impl ResultFile {
             }
             header.push("rho_exact".into());
             extra.push(r.rho_exact.clone());
+            for (name, col) in &r.columns.0 {
+                header.push(name.clone());
+                extra.push(col.clone());
+            }
             for (axis, col) in &r.suf_direction.0 {
                 header.push(format!("suf.{axis}"));
                 extra.push(col.iter().map(|x| x.unwrap_or(f64::NAN)).collect());

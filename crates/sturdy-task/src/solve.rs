@@ -2,13 +2,13 @@
 
 use crate::error::TaskError;
 use crate::formulation::{Blocks, Formulation, Solved};
-use crate::guess::{initial_guess, RobustKnots, Trajectory};
+use crate::guess::{initial_guess, Trajectory};
+use crate::metric::Evaluation;
 use crate::resolve::ResolvedTask;
 use crate::schema::Pipeline;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use sturdy_nlp::{solve_with_backend, Backend, Solution, Status};
-use sturdy_robust::{suf_radius, KnotRobustness, KnotState, SufProblem};
 use sturdy_transcription::TrajectoryNlp;
 
 /// Size of an NLP.
@@ -72,8 +72,8 @@ pub struct Outcome {
     pub trajectory: Trajectory,
     /// Per stage.
     pub stages: Vec<StageReport>,
-    /// The exact robustness metric per knot of the trajectory (tasks with a robustness term).
-    pub metric: Option<Vec<KnotRobustness>>,
+    /// The exact robustness measure per knot of the trajectory (tasks with a robustness term).
+    pub metric: Option<Evaluation>,
 }
 
 impl Outcome {
@@ -229,44 +229,13 @@ pub(crate) fn solve_nlp(
     (nlp, blocks, sol, stage)
 }
 
-/// The exact robustness metric (Eq 29, a cone program per knot) along a
-/// trajectory, with the SUF direction per knot.
+/// The task's robustness measure ([`ResolvedTask::set_metric`]; the SUF radius of Eq 29 by
+/// default) along a trajectory, exactly, per knot.
 pub fn robustness_metric(
     task: &ResolvedTask,
     trajectory: &Trajectory,
-) -> Result<Vec<KnotRobustness>, TaskError> {
-    use rayon::prelude::*;
-    let problem = suf_problem(task);
-    // One conic problem per knot, independent of the others: in parallel, then the first
-    // error by knot, as one after the other.
-    let per_knot: Vec<Result<KnotRobustness, TaskError>> = (0..task.times.len())
-        .into_par_iter()
-        .map(|k| {
-            // The contacts that can carry a force at the knot (its stance points, less those
-            // that lift off next under constant acceleration).
-            let stance: Vec<bool> = (0..task.contacts.len())
-                .map(|c| task.loaded(c, k))
-                .collect();
-            let knot = KnotState {
-                q: &trajectory.q[k],
-                u: &trajectory.u[k],
-                lambda: &trajectory.lambda[k],
-                stance: &stance,
-            };
-            suf_radius(&problem, &knot).map_err(|source| TaskError::Metric { knot: k, source })
-        })
-        .collect();
-    per_knot.into_iter().collect()
-}
-
-/// The robot, contacts and limits of the task, as the robustness code needs them.
-pub fn suf_problem(task: &ResolvedTask) -> SufProblem<'_> {
-    SufProblem {
-        model: &task.model,
-        contacts: &task.contacts,
-        friction: task.task.friction,
-        torque_limit: &task.u_limit,
-    }
+) -> Result<Evaluation, TaskError> {
+    task.metric.0.evaluate(task, trajectory)
 }
 
 /// Stage 1 of the robust pipeline: the task without its robustness term (Eq 9).
@@ -286,20 +255,22 @@ pub fn solve_nominal(
     ))
 }
 
-/// Stage 2: the metric at a fixed trajectory (Eq 30), exactly, per knot.
+/// Stage 2: the measure at a fixed trajectory (for the SUF radius Eq 30 unsmoothed), exactly,
+/// per knot.
 pub fn metric_stage(
     task: &ResolvedTask,
     trajectory: &Trajectory,
-) -> Result<(Vec<KnotRobustness>, StageReport), TaskError> {
+) -> Result<(Evaluation, StageReport), TaskError> {
     let t0 = Instant::now();
     let metric = robustness_metric(task, trajectory)?;
     let elapsed = t0.elapsed().as_secs_f64();
-    let mean = metric.iter().map(|m| m.rho).sum::<f64>() / metric.len().max(1) as f64;
+    let mean = metric.mean();
     log::info!(
-        "{} (metric): mean ρ {:.2} N over {} knots in {:.3} s",
+        "{} (metric): mean {} {:.2} over {} knots in {:.3} s",
         task.task.name,
+        task.metric.0.label(),
         mean,
-        metric.len(),
+        metric.value.len(),
         elapsed
     );
     let stage = StageReport {
@@ -327,21 +298,19 @@ pub fn metric_stage(
     Ok((metric, stage))
 }
 
-/// Stage 3: the robust solve (Eq 31) from a trajectory and its metric. The exact `K̄` and `ρ`
-/// meet the smoothed rows once the slack takes up the smoothing, `sqrt(ε)`.
+/// Stage 3: the robust solve (Eq 31 for the SUF radius) from a trajectory and its measure,
+/// which start the measure's variables ([`RobustnessMetric::warm_start`]).
+///
+/// [`RobustnessMetric::warm_start`]: crate::RobustnessMetric::warm_start
 pub fn solve_robust_from(
     task: &ResolvedTask,
     spec: &crate::schema::Robustness,
     first: &Trajectory,
-    metric: &[KnotRobustness],
+    metric: &Evaluation,
     backend: Backend,
 ) -> (Status, Trajectory, StageReport) {
     let mut guess = first.clone();
-    guess.robust = Some(RobustKnots {
-        kbar: metric.iter().map(|m| m.kbar.clone()).collect(),
-        rho: metric.iter().map(|m| m.rho).collect(),
-        slack: vec![-spec.smoothing.sqrt(); metric.len()],
-    });
+    task.metric.0.warm_start(&mut guess, metric, spec);
     solve_stage(
         task,
         &guess,

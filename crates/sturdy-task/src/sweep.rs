@@ -21,7 +21,8 @@ pub struct SweepPoint {
     pub status: sturdy_nlp::Status,
     /// The robust stage (absent for `w_ρ = 0`, which is the non-robust trajectory).
     pub stage: Option<StageReport>,
-    /// Mean over the knots of the exact `ρ` of the point's trajectory (N).
+    /// Mean over the knots of the exact `ρ` of the point's trajectory (N; for another measure
+    /// than the SUF radius, its value).
     pub mean_rho: f64,
     /// The effort of the point's trajectory ([`effort`]): the other axis of the trade-off.
     pub effort: f64,
@@ -38,6 +39,9 @@ pub struct Sweep {
     pub shared: Vec<StageReport>,
     /// Knot times (s).
     pub t: Vec<f64>,
+    /// What the task's robustness measure measures, with the unit
+    /// ([`crate::RobustnessMetric::label`]): `ρ` below is its value.
+    pub label: String,
     /// Per weight, in the order given.
     pub points: Vec<SweepPoint>,
 }
@@ -70,7 +74,7 @@ pub fn sweep_weights(
         .par_iter()
         .map(|&w| {
             let point = if w == 0.0 {
-                let rho: Vec<f64> = metric.iter().map(|m| m.rho).collect();
+                let rho = metric.value.clone();
                 SweepPoint {
                     weight: w,
                     status,
@@ -89,10 +93,7 @@ pub fn sweep_weights(
                 t.task.robustness = Some(spec.clone());
                 let (s, traj, stage): (_, Trajectory, _) =
                     solve_robust_from(&t, &spec, &first, &metric, backend);
-                let rho: Vec<f64> = robustness_metric(&t, &traj)?
-                    .iter()
-                    .map(|m| m.rho)
-                    .collect();
+                let rho = robustness_metric(&t, &traj)?.value;
                 SweepPoint {
                     weight: w,
                     status: s,
@@ -110,6 +111,7 @@ pub fn sweep_weights(
     Ok(Sweep {
         shared,
         t: task.times.clone(),
+        label: task.metric.0.label().into(),
         points: points.into_iter().collect::<Result<_, _>>()?,
     })
 }

@@ -217,7 +217,7 @@ impl Formulation {
 
     /// The components the task asks for: Eq 9 (dynamics, the scheme's defects, contact rows
     /// and friction cones, bounds, boundary conditions, the running costs), the robustness
-    /// term of Eq 31 where the task has one, a re-plan's Eq 37 terms, and then the task's
+    /// term of its measure where the task has one (Eq 31 for the SUF radius), a re-plan's Eq 37 terms, and then the task's
     /// own [`Components`].
     pub fn standard(task: &ResolvedTask) -> Formulation {
         let mut f = Formulation::new();
@@ -242,9 +242,9 @@ impl Formulation {
         for rate in Rate::standard(task) {
             f.push(rate);
         }
-        if let Some(spec) = task.task.robustness.clone() {
+        if let Some(spec) = &task.task.robustness {
             if !task.contacts.is_empty() {
-                f.push(SufRobustness::new(spec));
+                f.components.push(task.metric.0.component(task, spec));
             }
         }
         f.components.extend(task.components.0.iter().cloned());

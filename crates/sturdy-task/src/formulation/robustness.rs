@@ -144,7 +144,7 @@ fn balance_rows(
 ) {
     let model = &task.model;
     let nk = sturdy_robust::kappa_dim(model);
-    let problem = crate::solve::suf_problem(task);
+    let problem = crate::metric::suf_problem(task);
     let unactuated = problem.unactuated();
     let limited = problem.limited_actuators();
     let (act_index, act_dof): (Vec<usize>, Vec<usize>) = limited.iter().copied().unzip();
@@ -240,7 +240,7 @@ fn friction_rows(
 /// every direction ([`sturdy_robust::resists_every_direction`], judged at the guess).
 fn robust_active_knots(task: &ResolvedTask, guess: &crate::guess::Trajectory) -> Vec<usize> {
     let nc = task.contacts.len();
-    let problem = crate::solve::suf_problem(task);
+    let problem = crate::metric::suf_problem(task);
     (0..task.times.len())
         .filter(|&k| {
             let stance: Vec<bool> = (0..nc).map(|c| task.loaded(c, k)).collect();
