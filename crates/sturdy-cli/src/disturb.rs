@@ -271,7 +271,7 @@ pub fn run(args: Args) -> Result<bool, String> {
         ("trajectory.csv".to_string(), result.csv().into_bytes()),
     ];
     files.extend(
-        crate::plots::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
+        sturdy_plot::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
     );
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     println!(

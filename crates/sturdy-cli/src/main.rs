@@ -6,7 +6,6 @@
 
 mod disturb;
 mod inspect;
-mod plots;
 mod solve;
 mod sweep;
 

@@ -132,7 +132,7 @@ pub fn solve(
     let mut t_plots = 0.0;
     if plots {
         let t = std::time::Instant::now();
-        files.extend(crate::plots::render(&task, &result).map_err(|e| format!("plotting: {e}"))?);
+        files.extend(sturdy_plot::render(&task, &result).map_err(|e| format!("plotting: {e}"))?);
         t_plots = t.elapsed().as_secs_f64();
     }
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -1,6 +1,5 @@
 //! `sturdy sweep`: the weight sweep of Fig 3, with a progress bar.
 
-use crate::plots::{double_stance, line_plot};
 use crate::solve::{backend, check_out_folder, default_out};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -78,65 +77,15 @@ pub fn run(
         }
         per_knot.push('\n');
     }
-    let names: Vec<String> = sweep
-        .points
-        .iter()
-        .map(|p| format!("w_ρ = {}", p.weight))
-        .collect();
-    let series: Vec<(String, &Vec<f64>)> = names
-        .iter()
-        .cloned()
-        .zip(sweep.points.iter().map(|p| &p.rho))
-        .collect();
-    let suf = line_plot(
-        "SUF magnitude per weight (grey: double stance)",
-        "time [s]",
-        "force [N]",
-        &sweep.t,
-        &series,
-        &double_stance(&task),
-    )
-    .map_err(|e| format!("plotting: {e}"))?;
-    // Fig 3: mean ρ against the weight, drawn over the weight axis.
-    let w: Vec<f64> = sweep.points.iter().map(|p| p.weight).collect();
-    let mean: Vec<f64> = sweep.points.iter().map(|p| p.mean_rho).collect();
-    let fig3 = line_plot(
-        "mean ρ per weight (Fig 3)",
-        "w_ρ",
-        &format!("mean {}", sweep.label),
-        &w,
-        &[("mean ρ".to_string(), &mean)],
-        &[],
-    )
-    .map_err(|e| format!("plotting: {e}"))?;
-    // The trade-off a designer chooses from: mean ρ against the effort of each optimum.
-    let mut front: Vec<(f64, f64)> = sweep
-        .points
-        .iter()
-        .map(|p| (p.effort, p.mean_rho))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (effort, rho): (Vec<f64>, Vec<f64>) = front.into_iter().unzip();
-    let pareto = line_plot(
-        "mean ρ against effort, one point per w_ρ (Fig 3 as a trade-off)",
-        "effort: time mean of Σ (u / u_limit)²",
-        &format!("mean {}", sweep.label),
-        &effort,
-        &[("optima".to_string(), &rho)],
-        &[],
-    )
-    .map_err(|e| format!("plotting: {e}"))?;
-    let files = vec![
+    let mut files = vec![
         (
             "sweep.json".to_string(),
             serde_json::to_vec_pretty(&sweep).map_err(|e| e.to_string())?,
         ),
         ("sweep.csv".to_string(), table.clone().into_bytes()),
         ("suf_per_weight.csv".to_string(), per_knot.into_bytes()),
-        ("suf_per_weight.svg".to_string(), suf.into_bytes()),
-        ("mean_rho.svg".to_string(), fig3.into_bytes()),
-        ("pareto.svg".to_string(), pareto.into_bytes()),
     ];
+    files.extend(sturdy_plot::render_sweep(&task, &sweep)?);
     let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     print!("{table}");
     println!(

@@ -5,7 +5,7 @@
 //! sweep, the re-plans, the result files and the plots take whichever the task carries.
 //!
 //! A measure that is a smooth function of the state needs no variables of its own: its
-//! robust stage can maximise it directly. (tests/custom_metric.rs has the capture-point margin,
+//! robust stage can maximise it directly. (examples/custom_terms has the capture-point margin,
 //! a minimum over the stance points, with a margin variable and its rows.)
 //!
 //! ```
