@@ -5,20 +5,9 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use sturdy_task::{
-    resolve, solve_task, verify, Condition, Conditions, Contact, Costs, Guess, Pose, Robot,
-    ScheduleSpec, Task,
-};
+use sturdy_task::{solve_task, verify, Condition, Conditions, Costs, Guess, Pose, TaskBuilder};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let contacts = ["l_heel", "l_toe", "r_heel", "r_toe"]
-        .iter()
-        .map(|&name| Contact {
-            name: name.into(),
-            frame: name.into(),
-            offset: [0.0; 3],
-        })
-        .collect();
     let pose = |x: f64| Pose {
         time: if x == 0.0 { 0.0 } else { 1.0 },
         joints: BTreeMap::from([
@@ -30,49 +19,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ("r_ankle".to_string(), -0.15),
         ]),
     };
-    let task = Task {
-        name: "stand_shift_api".into(),
-        robot: Robot {
-            urdf: "robots/planar_biped.urdf".into(),
-            floating_base: Default::default(),
-        },
-        contacts,
-        friction: 0.7,
-        duration: 1.0,
-        knots: 51,
-        time_steps: None,
-        schedule: ScheduleSpec::Always,
-        scheme: Default::default(),
-        dynamics: Default::default(),
-        contact_rows: None,
-        bounds: Default::default(),
-        swing: Default::default(),
-        initial: Conditions {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let resolved = TaskBuilder::new("stand_shift_api", 1.0, 51)
+        .urdf(root.join("robots/planar_biped.urdf"))
+        .contacts(&["l_heel", "l_toe", "r_heel", "r_toe"])
+        .initial(Conditions {
             at_rest: true,
             joints: BTreeMap::from([("base_x".to_string(), Condition::Value(0.0))]),
-        },
-        final_: Conditions {
+        })
+        .final_(Conditions {
             at_rest: true,
             joints: BTreeMap::from([("base_x".to_string(), Condition::Relative(0.06))]),
-        },
-        costs: Costs {
+        })
+        .costs(Costs {
             torque: 1.0,
             force: 0.01,
             ..Default::default()
-        },
-        guess: Guess::Poses(vec![pose(0.0), pose(0.06)]),
-        solver: sturdy_nlp::Options {
+        })
+        .guess(Guess::Poses(vec![pose(0.0), pose(0.06)]))
+        .solver(sturdy_nlp::Options {
             mu_strategy: sturdy_nlp::MuStrategy::Adaptive,
             mu_oracle: sturdy_nlp::MuOracle::Probing,
             mu_init: 1.0,
             print_level: 0,
             ..Default::default()
-        },
-        robustness: None,
-    };
-    // Relative paths in a task start at the task's folder: here the workspace root.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let resolved = resolve(task, &root.join("stand_shift_api.ron"))?;
+        })
+        .build()?;
     let outcome = solve_task(&resolved)?;
     let stage = &outcome.stages[0];
     println!(

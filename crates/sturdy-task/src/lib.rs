@@ -21,6 +21,7 @@
 // Index loops over knots and contacts read like the formulas.
 #![allow(clippy::needless_range_loop)]
 
+mod builder;
 mod disturb;
 mod error;
 mod formulation;
@@ -34,6 +35,7 @@ mod sweep;
 
 mod verify;
 
+pub use builder::TaskBuilder;
 pub use disturb::{
     feasibility_replan, largest_push, largest_push_nlp, reject, replan_task, BisectionStep,
     FeasibilityCheck, LargestPush, Push, PushDuration, PushNlp, Reaction, Rejection, Replanned,
@@ -48,7 +50,8 @@ pub use formulation::{
 pub use guess::{initial_guess, RobustKnots, Trajectory};
 pub use metric::{suf_problem, suf_radii, Evaluation, Metric, RobustnessMetric, SufRadius};
 pub use resolve::{
-    load_task, parse_task, resolve, MaximisePush, Replan, ResolvedCondition, ResolvedTask,
+    load_task, parse_task, resolve, resolve_model, MaximisePush, Replan, ResolvedCondition,
+    ResolvedTask,
 };
 pub use results::{
     read_trajectory, write_files, CheckReport, Columns, Named, ResolvedBounds, ResultFile,

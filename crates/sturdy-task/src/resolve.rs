@@ -27,7 +27,8 @@ pub struct ResolvedTask {
     pub path: PathBuf,
     /// The URDF file.
     pub urdf_path: PathBuf,
-    /// FNV-1a 64 hash of the URDF's bytes (hex), to tie results to the model they came from.
+    /// FNV-1a 64 hash of the URDF's bytes (hex), to tie results to the model they came from
+    /// (of the model's `Debug` text for a model built in memory, [`crate::TaskBuilder::model`]).
     pub urdf_hash: String,
     /// The robot.
     pub model: Model,
@@ -230,14 +231,8 @@ pub fn load_task(path: impl AsRef<Path>) -> Result<ResolvedTask, TaskError> {
 pub const MAX_KNOTS: usize = 100_000;
 
 /// Resolves a parsed task (from a file at `path`, or built in code with `path` naming where
-/// relative paths start).
+/// relative paths start): loads its URDF, then [`resolve_model`].
 pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
-    let p = path.to_path_buf();
-    let invalid = |place: &str, message: String| TaskError::Invalid {
-        path: p.clone(),
-        place: place.to_string(),
-        message,
-    };
     let dir = path.parent().unwrap_or(Path::new("."));
     let urdf_path = dir.join(&task.robot.urdf);
     let floating_base = match task.robot.floating_base {
@@ -248,38 +243,173 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
     };
     let model = load_urdf_file(&urdf_path, ModelOptions { floating_base }).map_err(|source| {
         TaskError::Model {
-            path: p.clone(),
+            path: path.to_path_buf(),
             source,
         }
     })?;
     let urdf_hash = fnv1a(&std::fs::read(&urdf_path).unwrap_or_default());
+    resolve_model(task, model, path, urdf_path, urdf_hash)
+}
+
+/// Resolves a parsed task for a robot already in memory (`task.robot` is then not read):
+/// every name checked against `model` (with the closest valid names on a typo), every number
+/// checked, the knot times, contacts, schedule, limits and conditions. `path` names the task in
+/// messages and result files; `urdf_path` and `urdf_hash` record where the model came from.
+pub fn resolve_model(
+    task: Task,
+    model: Model,
+    path: &Path,
+    urdf_path: PathBuf,
+    urdf_hash: String,
+) -> Result<ResolvedTask, TaskError> {
+    let at = &At { path };
     if model.nq != model.nv {
-        return Err(invalid(
+        return Err(at.invalid(
             "robot.floating_base",
             "a free-flyer (quaternion) base is not supported by the trapezoidal q-defect yet; \
              use floating_base: EulerZyx (six scalar base joints) or PlanarXZ"
                 .into(),
         ));
     }
+    check_numbers(&task, at)?;
+    let times = knot_times(&task, at)?;
+    let names = &Names::of(&model);
+    let contacts = resolve_contacts(&task, &model, names, at)?;
+    let schedule = resolve_schedule(&task, &contacts, &times, at)?;
+    let limits = resolve_limits(&task, &model, names, at)?;
+    let initial = resolve_conditions(&task.initial, "initial", false, names, &limits, at)?;
+    let final_ = resolve_conditions(&task.final_, "final", true, names, &limits, at)?;
+    let track = task
+        .costs
+        .track
+        .iter()
+        .map(|t| {
+            Ok((
+                names.q_index(at, "costs.track", &t.joint)?,
+                t.target,
+                t.weight,
+            ))
+        })
+        .collect::<Result<_, TaskError>>()?;
+    check_guess(&task, names, at)?;
+    let Limits {
+        q_lower,
+        q_upper,
+        v_limit,
+        u_limit,
+    } = limits;
+    Ok(ResolvedTask {
+        task,
+        path: path.to_path_buf(),
+        urdf_path,
+        urdf_hash,
+        contacts,
+        schedule,
+        times,
+        q_names: names.q.clone(),
+        v_names: names.v.clone(),
+        actuated: model.actuated_dofs(),
+        u_names: names.u.clone(),
+        model,
+        q_lower,
+        q_upper,
+        v_limit,
+        u_limit,
+        initial,
+        final_,
+        track,
+        replan: None,
+        components: Components::default(),
+        objective_scale: 1.0,
+        export_nlp: None,
+        metric: Metric::default(),
+    })
+}
+
+/// Where a task's errors are reported.
+struct At<'a> {
+    path: &'a Path,
+}
+
+impl At<'_> {
+    fn invalid(&self, place: &str, message: String) -> TaskError {
+        TaskError::Invalid {
+            path: self.path.to_path_buf(),
+            place: place.to_string(),
+            message,
+        }
+    }
+
+    /// `name` is not among `valid`: the error names the closest valid ones.
+    fn unknown(&self, place: &str, what: &'static str, name: &str, valid: &[String]) -> TaskError {
+        TaskError::UnknownName {
+            path: self.path.to_path_buf(),
+            place: place.to_string(),
+            what,
+            name: name.to_string(),
+            candidates: closest(name, valid),
+        }
+    }
+}
+
+/// The model's names a task refers to.
+struct Names {
+    /// Coordinates (q).
+    q: Vec<String>,
+    /// Velocities (v).
+    v: Vec<String>,
+    /// Actuated velocities (u).
+    u: Vec<String>,
+    /// Frames.
+    frames: Vec<String>,
+}
+
+impl Names {
+    fn of(model: &Model) -> Names {
+        let v = model.velocity_names();
+        Names {
+            q: model.configuration_names(),
+            u: model
+                .actuated_dofs()
+                .iter()
+                .map(|&i| v[i].clone())
+                .collect(),
+            v,
+            frames: model.frames.iter().map(|f| f.name.clone()).collect(),
+        }
+    }
+
+    /// The index of coordinate `name`.
+    fn q_index(&self, at: &At, place: &str, name: &str) -> Result<usize, TaskError> {
+        self.q
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| at.unknown(place, "joint coordinate", name, &self.q))
+    }
+}
+
+/// The numbers of the task that need no model: knots, solver options, weights, duration,
+/// friction, swing heights, and the scheme's contact rows.
+fn check_numbers(task: &Task, at: &At) -> Result<(), TaskError> {
     if task.knots < 2 {
-        return Err(invalid(
+        return Err(at.invalid(
             "knots",
             format!("{} knots: at least 2 are needed", task.knots),
         ));
     }
     if task.knots > MAX_KNOTS {
-        return Err(invalid(
+        return Err(at.invalid(
             "knots",
             format!("{} knots: at most {MAX_KNOTS} are supported", task.knots),
         ));
     }
     task.solver
         .validate()
-        .map_err(|e| invalid(&format!("solver.{}", e.name), e.must_be()))?;
+        .map_err(|e| at.invalid(&format!("solver.{}", e.name), e.must_be()))?;
     if let Some(solver) = task.robustness.as_ref().and_then(|r| r.solver.as_ref()) {
         solver
             .validate()
-            .map_err(|e| invalid(&format!("robustness.solver.{}", e.name), e.must_be()))?;
+            .map_err(|e| at.invalid(&format!("robustness.solver.{}", e.name), e.must_be()))?;
     }
     for (field, weight) in [
         ("torque", task.costs.torque),
@@ -287,7 +417,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         ("acceleration", task.costs.acceleration),
     ] {
         if !(weight.is_finite() && weight >= 0.0) {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("costs.{field}"),
                 format!("{weight} must be non-negative"),
             ));
@@ -295,13 +425,13 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
     }
     for (i, t) in task.costs.track.iter().enumerate() {
         if !(t.weight.is_finite() && t.weight >= 0.0) {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("costs.track[{i}].weight"),
                 format!("{} must be non-negative", t.weight),
             ));
         }
         if !t.target.is_finite() {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("costs.track[{i}].target"),
                 format!("{} is not a number", t.target),
             ));
@@ -316,14 +446,14 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         ] {
             if !(value.is_finite() && (value > 0.0 || (!strict && value == 0.0))) {
                 let must = if strict { "positive" } else { "non-negative" };
-                return Err(invalid(
+                return Err(at.invalid(
                     &format!("robustness.{field}"),
                     format!("{value} must be {must}"),
                 ));
             }
         }
         if task.contacts.is_empty() {
-            return Err(invalid(
+            return Err(at.invalid(
                 "robustness",
                 "the robustness term needs contacts: without them every push is absorbed by \
                  the fixed base"
@@ -332,19 +462,13 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         }
     }
     if !(task.duration.is_finite() && task.duration > 0.0) {
-        return Err(invalid(
-            "duration",
-            format!("{} s must be positive", task.duration),
-        ));
+        return Err(at.invalid("duration", format!("{} s must be positive", task.duration)));
     }
     if !(task.friction.is_finite() && task.friction > 0.0) {
-        return Err(invalid(
-            "friction",
-            format!("{} must be positive", task.friction),
-        ));
+        return Err(at.invalid("friction", format!("{} must be positive", task.friction)));
     }
     if task.scheme == Scheme::HermiteSimpson && task.contact_rows == Some(ContactRows::Stabilized) {
-        return Err(invalid(
+        return Err(at.invalid(
             "contact_rows",
             "Stabilized needs a trapezoidal scheme (Hermite-Simpson holds the points at its \
              midpoints instead: use Position)"
@@ -356,10 +480,15 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         ("swing.apex", task.swing.apex),
     ] {
         if !(value.is_finite() && value >= 0.0) {
-            return Err(invalid(field, format!("{value} m must be non-negative")));
+            return Err(at.invalid(field, format!("{value} m must be non-negative")));
         }
     }
-    let times: Vec<f64> = match &task.time_steps {
+    Ok(())
+}
+
+/// The knot times: uniform, or per phase of `time_steps`.
+fn knot_times(task: &Task, at: &At) -> Result<Vec<f64>, TaskError> {
+    Ok(match &task.time_steps {
         None => (0..task.knots)
             .map(|k| task.duration * k as f64 / (task.knots - 1) as f64)
             .collect(),
@@ -367,7 +496,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             let intervals: usize = phases.iter().map(|p| p.intervals).sum();
             let total: f64 = phases.iter().map(|p| p.duration).sum();
             if intervals + 1 != task.knots {
-                return Err(invalid(
+                return Err(at.invalid(
                     "time_steps",
                     format!(
                         "{intervals} intervals make {} knots, the task has {}",
@@ -377,7 +506,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                 ));
             }
             if (total - task.duration).abs() > 1e-9 * task.duration.max(1.0) {
-                return Err(invalid(
+                return Err(at.invalid(
                     "time_steps",
                     format!("the phases last {total} s, the task {} s", task.duration),
                 ));
@@ -385,7 +514,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             let mut times = vec![0.0];
             for (i, p) in phases.iter().enumerate() {
                 if p.intervals == 0 || !(p.duration > 0.0) {
-                    return Err(invalid(
+                    return Err(at.invalid(
                         &format!("time_steps[{i}]"),
                         "a phase needs a positive duration and at least one interval".into(),
                     ));
@@ -397,40 +526,29 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             }
             times
         }
-    };
-    let q_names = model.configuration_names();
-    let v_names = model.velocity_names();
-    let actuated = model.actuated_dofs();
-    let u_names: Vec<String> = actuated.iter().map(|&i| v_names[i].clone()).collect();
-    let frame_names: Vec<String> = model.frames.iter().map(|f| f.name.clone()).collect();
-    let unknown =
-        |place: &str, what: &'static str, name: &str, valid: &[String]| TaskError::UnknownName {
-            path: p.clone(),
-            place: place.to_string(),
-            what,
-            name: name.to_string(),
-            candidates: closest(name, valid),
-        };
-    let q_index = |place: &str, name: &str| {
-        q_names
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| unknown(place, "joint coordinate", name, &q_names))
-    };
+    })
+}
 
-    // Contacts.
+/// The contact points: frames that exist and move with the robot, finite offsets, names used
+/// once.
+fn resolve_contacts(
+    task: &Task,
+    model: &Model,
+    names: &Names,
+    at: &At,
+) -> Result<Vec<ContactPoint>, TaskError> {
     let mut contacts = Vec::new();
     for (i, c) in task.contacts.iter().enumerate() {
         let frame = model.frame_index(&c.frame).ok_or_else(|| {
-            unknown(
+            at.unknown(
                 &format!("contacts[{i}].frame"),
                 "frame",
                 &c.frame,
-                &frame_names,
+                &names.frames,
             )
         })?;
         if model.frames[frame].body.is_none() {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("contacts[{i}].frame"),
                 format!(
                     "\"{}\" is fixed to the world, not carried by the robot: its contact \
@@ -440,13 +558,13 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             ));
         }
         if !c.offset.iter().all(|x| x.is_finite()) {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("contacts[{i}].offset"),
                 format!("{:?}: every entry must be a number", c.offset),
             ));
         }
         if contacts.iter().any(|x: &ContactPoint| x.name == c.name) {
-            return Err(invalid(
+            return Err(at.invalid(
                 &format!("contacts[{i}].name"),
                 format!("\"{}\" is used twice", c.name),
             ));
@@ -457,22 +575,30 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             offset: c.offset,
         });
     }
-    let contact_names: Vec<String> = contacts.iter().map(|c| c.name.clone()).collect();
+    Ok(contacts)
+}
 
-    // Schedule.
-    let schedule = match &task.schedule {
+/// The stance of every contact at every knot.
+fn resolve_schedule(
+    task: &Task,
+    contacts: &[ContactPoint],
+    times: &[f64],
+    at: &At,
+) -> Result<Schedule, TaskError> {
+    let contact_names: Vec<String> = contacts.iter().map(|c| c.name.clone()).collect();
+    Ok(match &task.schedule {
         ScheduleSpec::Always => Schedule::always(contacts.len(), times.len()),
         ScheduleSpec::Explicit(map) => {
             for (name, phases) in map {
                 if !contact_names.contains(name) {
-                    return Err(unknown("schedule", "contact", name, &contact_names));
+                    return Err(at.unknown("schedule", "contact", name, &contact_names));
                 }
                 for (i, phase) in phases.iter().enumerate() {
                     if !(phase.start.is_finite()
                         && phase.end.is_finite()
                         && phase.start <= phase.end)
                     {
-                        return Err(invalid(
+                        return Err(at.invalid(
                             &format!("schedule.\"{name}\"[{i}]"),
                             format!(
                                 "stance from {} s to {} s: both must be numbers, start <= end",
@@ -486,20 +612,15 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                 .iter()
                 .map(|n| map.get(n).cloned().unwrap_or_default())
                 .collect();
-            Schedule::from_intervals(&times, &intervals)
+            Schedule::from_intervals(times, &intervals)
         }
         ScheduleSpec::Gait(gait) => {
             let iv = gait
                 .intervals(task.duration)
-                .map_err(|e| invalid("schedule.Gait", e.to_string()))?;
+                .map_err(|e| at.invalid("schedule.Gait", e.to_string()))?;
             for (name, _) in &iv {
                 if !contact_names.contains(name) {
-                    return Err(unknown(
-                        "schedule.Gait.feet",
-                        "contact",
-                        name,
-                        &contact_names,
-                    ));
+                    return Err(at.unknown("schedule.Gait.feet", "contact", name, &contact_names));
                 }
             }
             let intervals: Vec<Vec<StanceInterval>> = contact_names
@@ -511,11 +632,21 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                         .unwrap_or_default()
                 })
                 .collect();
-            Schedule::from_intervals(&times, &intervals)
+            Schedule::from_intervals(times, &intervals)
         }
-    };
+    })
+}
 
-    // Bounds.
+/// The limits of the coordinates, velocities and torques: the URDF's, then `bounds`.
+struct Limits {
+    q_lower: Vec<f64>,
+    q_upper: Vec<f64>,
+    v_limit: Vec<f64>,
+    u_limit: Vec<f64>,
+}
+
+fn resolve_limits(task: &Task, model: &Model, names: &Names, at: &At) -> Result<Limits, TaskError> {
+    let actuated = model.actuated_dofs();
     let (mut q_lower, mut q_upper) = (
         vec![f64::NEG_INFINITY; model.nq],
         vec![f64::INFINITY; model.nq],
@@ -537,9 +668,9 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         }
     }
     for (name, &(lo, up)) in &task.bounds.position {
-        let i = q_index("bounds.position", name)?;
+        let i = names.q_index(at, "bounds.position", name)?;
         if !(lo <= up) {
-            return Err(invalid(
+            return Err(at.invalid(
                 "bounds.position",
                 format!("{name}: lower {lo} > upper {up}"),
             ));
@@ -548,25 +679,23 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         q_upper[i] = up;
     }
     for (name, &lim) in &task.bounds.velocity {
-        let i = v_names
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| unknown("bounds.velocity", "velocity coordinate", name, &v_names))?;
+        let i =
+            names.v.iter().position(|n| n == name).ok_or_else(|| {
+                at.unknown("bounds.velocity", "velocity coordinate", name, &names.v)
+            })?;
         if !(lim > 0.0) {
-            return Err(invalid(
-                "bounds.velocity",
-                format!("{name}: {lim} must be positive"),
-            ));
+            return Err(at.invalid("bounds.velocity", format!("{name}: {lim} must be positive")));
         }
         v_limit[i] = lim;
     }
     for (name, &lim) in &task.bounds.torque {
-        let i = u_names
+        let i = names
+            .u
             .iter()
             .position(|n| n == name)
-            .ok_or_else(|| unknown("bounds.torque", "actuated joint", name, &u_names))?;
+            .ok_or_else(|| at.unknown("bounds.torque", "actuated joint", name, &names.u))?;
         if !(lim >= 0.0) {
-            return Err(invalid(
+            return Err(at.invalid(
                 "bounds.torque",
                 format!("{name}: {lim} must be non-negative"),
             ));
@@ -574,83 +703,89 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
         u_limit[i] = lim;
     }
     if !(task.bounds.torque_scale >= 0.0) {
-        return Err(invalid(
-            "bounds.torque_scale",
-            "must be non-negative".into(),
-        ));
+        return Err(at.invalid("bounds.torque_scale", "must be non-negative".into()));
     }
     for l in u_limit.iter_mut() {
         *l *= task.bounds.torque_scale;
     }
+    Ok(Limits {
+        q_lower,
+        q_upper,
+        v_limit,
+        u_limit,
+    })
+}
 
-    // Conditions.
-    let conditions =
-        |c: &Conditions, place: &str, last: bool| -> Result<Vec<ResolvedCondition>, TaskError> {
-            let mut out = Vec::new();
-            for (name, &condition) in &c.joints {
-                let index = q_index(&format!("{place}.joints"), name)?;
-                match condition {
-                    Condition::Relative(_) if !last => {
-                        return Err(invalid(
-                            &format!("{place}.joints.{name}"),
-                            "Relative(..) is measured from the first knot: use it in `final`"
-                                .into(),
-                        ))
-                    }
-                    Condition::Value(v) | Condition::Relative(v) if !v.is_finite() => {
-                        return Err(invalid(
-                            &format!("{place}.joints.{name}"),
-                            format!("{condition:?}: not a finite number"),
-                        ))
-                    }
-                    Condition::Value(v) if !(q_lower[index] <= v && v <= q_upper[index]) => {
-                        return Err(invalid(
-                            &format!("{place}.joints.{name}"),
-                            format!(
-                                "Value({v}) lies outside the coordinate's limits [{}, {}] (the \
-                                 URDF's, or bounds.position)",
-                                q_lower[index], q_upper[index]
-                            ),
-                        ))
-                    }
-                    Condition::Range(lo, up)
-                        if lo <= up && (up < q_lower[index] || lo > q_upper[index]) =>
-                    {
-                        return Err(invalid(
-                            &format!("{place}.joints.{name}"),
-                            format!(
-                                "Range({lo}, {up}) misses the coordinate's limits [{}, {}] (the \
-                                 URDF's, or bounds.position)",
-                                q_lower[index], q_upper[index]
-                            ),
-                        ))
-                    }
-                    Condition::Range(lo, up) if !(lo <= up) => {
-                        return Err(invalid(
-                            &format!("{place}.joints.{name}"),
-                            if lo.is_nan() || up.is_nan() {
-                                format!("Range({lo}, {up}): not a number")
-                            } else {
-                                format!("Range({lo}, {up}): lower > upper")
-                            },
-                        ))
-                    }
-                    _ => {}
-                }
-                out.push(ResolvedCondition { index, condition });
+/// The initial or final conditions (`last`): names, numbers, and values within the limits.
+fn resolve_conditions(
+    c: &Conditions,
+    place: &str,
+    last: bool,
+    names: &Names,
+    limits: &Limits,
+    at: &At,
+) -> Result<Vec<ResolvedCondition>, TaskError> {
+    let mut out = Vec::new();
+    for (name, &condition) in &c.joints {
+        let index = names.q_index(at, &format!("{place}.joints"), name)?;
+        match condition {
+            Condition::Relative(_) if !last => {
+                return Err(at.invalid(
+                    &format!("{place}.joints.{name}"),
+                    "Relative(..) is measured from the first knot: use it in `final`".into(),
+                ))
             }
-            Ok(out)
-        };
-    let initial = conditions(&task.initial, "initial", false)?;
-    let final_ = conditions(&task.final_, "final", true)?;
-    let mut track = Vec::new();
-    for t in &task.costs.track {
-        track.push((q_index("costs.track", &t.joint)?, t.target, t.weight));
+            Condition::Value(v) | Condition::Relative(v) if !v.is_finite() => {
+                return Err(at.invalid(
+                    &format!("{place}.joints.{name}"),
+                    format!("{condition:?}: not a finite number"),
+                ))
+            }
+            Condition::Value(v) if !(limits.q_lower[index] <= v && v <= limits.q_upper[index]) => {
+                return Err(at.invalid(
+                    &format!("{place}.joints.{name}"),
+                    format!(
+                        "Value({v}) lies outside the coordinate's limits [{}, {}] (the \
+                         URDF's, or bounds.position)",
+                        limits.q_lower[index], limits.q_upper[index]
+                    ),
+                ))
+            }
+            Condition::Range(lo, up)
+                if lo <= up && (up < limits.q_lower[index] || lo > limits.q_upper[index]) =>
+            {
+                return Err(at.invalid(
+                    &format!("{place}.joints.{name}"),
+                    format!(
+                        "Range({lo}, {up}) misses the coordinate's limits [{}, {}] (the \
+                         URDF's, or bounds.position)",
+                        limits.q_lower[index], limits.q_upper[index]
+                    ),
+                ))
+            }
+            Condition::Range(lo, up) if !(lo <= up) => {
+                return Err(at.invalid(
+                    &format!("{place}.joints.{name}"),
+                    if lo.is_nan() || up.is_nan() {
+                        format!("Range({lo}, {up}): not a number")
+                    } else {
+                        format!("Range({lo}, {up}): lower > upper")
+                    },
+                ))
+            }
+            _ => {}
+        }
+        out.push(ResolvedCondition { index, condition });
     }
+    Ok(out)
+}
+
+/// The guess's key poses: names and numbers (a time outside the task only warns).
+fn check_guess(task: &Task, names: &Names, at: &At) -> Result<(), TaskError> {
     if let crate::schema::Guess::Poses(poses) = &task.guess {
         for (i, pose) in poses.iter().enumerate() {
             if !pose.time.is_finite() {
-                return Err(invalid(
+                return Err(at.invalid(
                     &format!("guess.Poses[{i}].time"),
                     format!("{} is not a number", pose.time),
                 ));
@@ -659,15 +794,15 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
                 log::warn!(
                     "{}: guess.Poses[{i}].time: {} s lies outside the task's 0-{} s (the guess \
                      holds the nearest pose there)",
-                    p.display(),
+                    at.path.display(),
                     pose.time,
                     task.duration
                 );
             }
             for (name, &value) in &pose.joints {
-                q_index(&format!("guess.Poses[{i}]"), name)?;
+                names.q_index(at, &format!("guess.Poses[{i}]"), name)?;
                 if !value.is_finite() {
-                    return Err(invalid(
+                    return Err(at.invalid(
                         &format!("guess.Poses[{i}].joints.{name}"),
                         format!("{value} is not a number"),
                     ));
@@ -675,30 +810,5 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
             }
         }
     }
-    Ok(ResolvedTask {
-        task,
-        path: p,
-        urdf_path,
-        urdf_hash,
-        model,
-        contacts,
-        schedule,
-        times,
-        q_names,
-        v_names,
-        actuated,
-        u_names,
-        q_lower,
-        q_upper,
-        v_limit,
-        u_limit,
-        initial,
-        final_,
-        track,
-        replan: None,
-        components: Components::default(),
-        objective_scale: 1.0,
-        export_nlp: None,
-        metric: Metric::default(),
-    })
+    Ok(())
 }

@@ -142,7 +142,7 @@ pub struct TimePhase {
     pub intervals: usize,
 }
 
-fn default_friction() -> f64 {
+pub(crate) fn default_friction() -> f64 {
     0.7
 }
 
