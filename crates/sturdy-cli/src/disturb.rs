@@ -2,11 +2,11 @@
 //! largest push the re-plan handles (Table I).
 
 use crate::solve::{check_out_folder, default_out};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use sturdy_nlp::{Backend, Status};
 use sturdy_task::{
     largest_push, load_task, read_trajectory, reject, solve_task, suf_radii, verify, write_files,
-    Push, PushDuration, Reaction, ResultFile, Strategy,
+    Push, PushDuration, Reaction, ResolvedTask, ResultFile, Strategy, Trajectory,
 };
 
 /// The arguments of `sturdy disturb`.
@@ -139,113 +139,148 @@ pub fn run(args: Args) -> Result<bool, String> {
         }
         d.iter().map(|x| x / norm).collect()
     };
-    if args.find_max {
-        let start = args.magnitude.unwrap_or(at.rho.max(50.0));
-        let found = largest_push(
-            &task,
-            &reference,
-            &Push {
-                knot: args.knot,
-                force: direction.clone(),
-                duration,
-                reaction,
-            },
-            strategy,
-            start,
-            0.02,
-            Backend::default(),
-        )
-        .map_err(|e| e.to_string())?;
-        println!(
-            "bisection ({duration:?} push, {strategy:?} re-plan, torques react {reaction:?}):"
-        );
-        let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
-            format!(
-                "; {what} {} after {} iterations, residual {:.1e}{}",
-                f.status,
-                f.iterations,
-                f.residual,
-                if f.verified {
-                    ", verified: handled"
-                } else {
-                    ""
-                }
-            )
-        };
-        for s in &found.steps {
-            let second = match &s.feasibility {
-                Some(f) => {
-                    let retry = s.retry.as_ref().map_or(String::new(), |r| {
-                        describe("from the re-plan's last iterate", r)
-                    });
-                    describe("feasibility re-solve", f) + &retry
-                }
-                None if s.handled && !matches!(s.status, Status::Optimal | Status::Acceptable) => {
-                    "; its last iterate verified: handled".into()
-                }
-                None => String::new(),
-            };
-            println!(
-                "  {:>10.1} N: {} after {} iterations{second}",
-                s.magnitude, s.status, s.iterations
-            );
-        }
-        println!(
-            "largest push handled: {:.1} N (fails at {:.1} N{})",
-            found.rejected,
-            found.failed,
-            if found.failure_is_infeasibility {
-                ", LocallyInfeasible"
-            } else {
-                "; the failure there is not a proof of infeasibility"
-            }
-        );
-        if let Some(nlp) = &found.nlp {
-            println!(
-                "as one NLP (push magnitude maximised, from the converged re-plan of {:.1} N): {} after {} iterations, {:.1} N{}",
-                nlp.start,
-                nlp.status,
-                nlp.iterations,
-                nlp.magnitude,
-                if nlp.status == Status::Optimal && nlp.magnitude > found.failed {
-                    "; above the bisection's first failure, which was the solver's"
-                } else {
-                    ""
-                }
-            );
-            if let Some((sub, trajectory)) = &nlp.replan {
-                println!(
-                    "check of its re-plan (f64 dynamics, push of {:.1} N included): {}",
-                    nlp.magnitude,
-                    verify(sub, trajectory).summary()
-                );
-            }
-        }
-        let json = serde_json::json!({
-            "task": task.task.name, "knot": args.knot, "time": task.times[args.knot],
-            "direction": direction, "duration": duration, "strategy": strategy, "reaction": reaction,
-            "reference_suf": at.rho, "result": found,
-        });
-        let written = write_files(
-            &dir,
-            &[(
-                "largest_push.json".into(),
-                serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?,
-            )],
-        )
-        .map_err(|e| format!("{}: {e}", dir.display()))?;
-        println!("written: {}", written[0].display());
-        return Ok(true);
-    }
-    let magnitude = args.magnitude.unwrap_or(at.rho);
     let push = Push {
         knot: args.knot,
-        force: direction.iter().map(|d| d * magnitude).collect(),
+        force: direction,
         duration,
         reaction,
     };
-    let replanned = reject(&task, &reference, &push, strategy, Backend::default())
-        .map_err(|e| e.to_string())?;
+    if args.find_max {
+        find_largest(&task, &reference, push, strategy, &args, at.rho, &dir)
+    } else {
+        replan_once(
+            &task,
+            &reference,
+            push,
+            strategy,
+            args.magnitude.unwrap_or(at.rho),
+            &dir,
+        )
+    }
+}
+
+/// `--find-max`: the bisection for the largest push in `push`'s direction (a unit vector in
+/// `push.force`), every step printed, then the push magnitude maximised as one NLP;
+/// writes largest_push.json.
+fn find_largest(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    push: Push,
+    strategy: Strategy,
+    args: &Args,
+    suf: f64,
+    dir: &Path,
+) -> Result<bool, String> {
+    let (direction, duration, reaction) = (push.force.clone(), push.duration, push.reaction);
+    let start = args.magnitude.unwrap_or(suf.max(50.0));
+    let found = largest_push(
+        &task,
+        &reference,
+        &Push {
+            knot: args.knot,
+            force: direction.clone(),
+            duration,
+            reaction,
+        },
+        strategy,
+        start,
+        0.02,
+        Backend::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    println!("bisection ({duration:?} push, {strategy:?} re-plan, torques react {reaction:?}):");
+    let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
+        format!(
+            "; {what} {} after {} iterations, residual {:.1e}{}",
+            f.status,
+            f.iterations,
+            f.residual,
+            if f.verified {
+                ", verified: handled"
+            } else {
+                ""
+            }
+        )
+    };
+    for s in &found.steps {
+        let second = match &s.feasibility {
+            Some(f) => {
+                let retry = s.retry.as_ref().map_or(String::new(), |r| {
+                    describe("from the re-plan's last iterate", r)
+                });
+                describe("feasibility re-solve", f) + &retry
+            }
+            None if s.handled && !matches!(s.status, Status::Optimal | Status::Acceptable) => {
+                "; its last iterate verified: handled".into()
+            }
+            None => String::new(),
+        };
+        println!(
+            "  {:>10.1} N: {} after {} iterations{second}",
+            s.magnitude, s.status, s.iterations
+        );
+    }
+    println!(
+        "largest push handled: {:.1} N (fails at {:.1} N{})",
+        found.rejected,
+        found.failed,
+        if found.failure_is_infeasibility {
+            ", LocallyInfeasible"
+        } else {
+            "; the failure there is not a proof of infeasibility"
+        }
+    );
+    if let Some(nlp) = &found.nlp {
+        println!(
+            "as one NLP (push magnitude maximised, from the converged re-plan of {:.1} N): {} after {} iterations, {:.1} N{}",
+            nlp.start,
+            nlp.status,
+            nlp.iterations,
+            nlp.magnitude,
+            if nlp.status == Status::Optimal && nlp.magnitude > found.failed {
+                "; above the bisection's first failure, which was the solver's"
+            } else {
+                ""
+            }
+        );
+        if let Some((sub, trajectory)) = &nlp.replan {
+            println!(
+                "check of its re-plan (f64 dynamics, push of {:.1} N included): {}",
+                nlp.magnitude,
+                verify(sub, trajectory).summary()
+            );
+        }
+    }
+    let json = serde_json::json!({
+        "task": task.task.name, "knot": args.knot, "time": task.times[args.knot],
+        "direction": direction, "duration": duration, "strategy": strategy, "reaction": reaction,
+        "reference_suf": suf, "result": found,
+    });
+    let written = write_files(
+        dir,
+        &[(
+            "largest_push.json".into(),
+            serde_json::to_vec_pretty(&json).map_err(|e| e.to_string())?,
+        )],
+    )
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    println!("written: {}", written[0].display());
+    Ok(true)
+}
+
+/// One re-plan after the push of `magnitude` N in `push`'s direction; writes its result files,
+/// plots and rejection.json.
+fn replan_once(
+    task: &ResolvedTask,
+    reference: &Trajectory,
+    mut push: Push,
+    strategy: Strategy,
+    magnitude: f64,
+    dir: &Path,
+) -> Result<bool, String> {
+    push.force.iter_mut().for_each(|d| *d *= magnitude);
+    let replanned =
+        reject(task, reference, &push, strategy, Backend::default()).map_err(|e| e.to_string())?;
     let rejection = &replanned.rejection;
     let suf = if rejection.rho.is_empty() {
         "no SUF (no metric at the last iterate)".to_string()
@@ -273,7 +308,7 @@ pub fn run(args: Args) -> Result<bool, String> {
     files.extend(
         sturdy_plot::render(&replanned.task, &result).map_err(|e| format!("plotting: {e}"))?,
     );
-    let written = write_files(&dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let written = write_files(dir, &files).map_err(|e| format!("{}: {e}", dir.display()))?;
     println!(
         "check of the re-plan (f64 dynamics, push included): {}",
         verify(&replanned.task, &replanned.outcome.trajectory).summary()
