@@ -174,8 +174,8 @@ fn find_largest(
     let (direction, duration, reaction) = (push.force.clone(), push.duration, push.reaction);
     let start = args.magnitude.unwrap_or(suf.max(50.0));
     let found = largest_push(
-        &task,
-        &reference,
+        task,
+        reference,
         &Push {
             knot: args.knot,
             force: direction.clone(),
