@@ -176,12 +176,7 @@ fn find_largest(
     let found = largest_push(
         task,
         reference,
-        &Push {
-            knot: args.knot,
-            force: direction.clone(),
-            duration,
-            reaction,
-        },
+        &push,
         strategy,
         start,
         0.02,
