@@ -181,6 +181,58 @@ impl Transcription {
     /// Lays the terms out as one sparse NLP: global indices, patterns and buffers, once.
     pub fn build(self) -> TrajectoryNlp {
         compile_terms(&self.terms);
+        let (x_l, x_u, x0) = self.variable_bounds();
+        let (mut jac_pattern, mut hess_pattern) = (Vec::new(), Vec::new());
+        let (evals, g_l, g_u, m) = self.constraint_sets(&mut jac_pattern, &mut hess_pattern);
+        let (cost_evals, grad_pattern) = self.cost_sets(&mut hess_pattern);
+        let plans = [TapeKind::Value, TapeKind::Jacobian, TapeKind::Hessian]
+            .map(|kind| Plan::new(&self, &evals, &cost_evals, kind));
+        let scratch = self.scratch(&evals, &cost_evals);
+        let max_out = self.max_outputs();
+        let stats = self
+            .terms
+            .iter()
+            .map(|t| TermStats {
+                name: t.name.clone(),
+                rows: 0,
+                instances: 0,
+            })
+            .collect();
+        let mut nlp = TrajectoryNlp {
+            m,
+            n: x0.len(),
+            x_l,
+            x_u,
+            g_l,
+            g_u,
+            x0,
+            jac_pattern,
+            hess_pattern,
+            grad_pattern,
+            evals,
+            cost_evals,
+            plans,
+            scratch: [scratch.clone(), scratch],
+            out: vec![0.0; max_out],
+            eval_time: 0.0,
+            stats,
+            tr: self,
+        };
+        for e in &nlp.evals {
+            let set = &nlp.tr.constraints[e.set];
+            let s = &mut nlp.stats[e.term];
+            s.instances += set.knots.len();
+            s.rows += set.knots.len() * nlp.tr.terms[e.term].n_out;
+        }
+        for e in &nlp.cost_evals {
+            nlp.stats[e.term].instances += nlp.tr.costs[e.set].knots.len();
+        }
+        nlp
+    }
+
+    /// The variables' bounds and starting point, knot by knot; a start outside fixed or
+    /// finite bounds is moved into them.
+    fn variable_bounds(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let n = self.layout.num_variables();
         let mut x_l = vec![0.0; n];
         let mut x_u = vec![0.0; n];
@@ -195,27 +247,37 @@ impl Transcription {
                 x0[r].copy_from_slice(&v.guess[k * s..(k + 1) * s]);
             }
         }
-        // A guess outside fixed or finite bounds is moved into them.
         for i in 0..n {
             x0[i] = x0[i].clamp(x_l[i].min(x_u[i]), x_u[i].max(x_l[i]));
         }
-        let indices = |set: &Set| -> Vec<usize> {
-            let t = &self.terms[set.term];
-            let mut idx = Vec::with_capacity(set.knots.len() * t.n_in);
-            for &k in &set.knots {
-                for &(off, b) in &t.inputs {
-                    idx.extend(self.layout.range(k + off, b));
-                }
+        (x_l, x_u, x0)
+    }
+
+    /// The variables each instance of `set` reads, instance after instance.
+    fn indices(&self, set: &Set) -> Vec<usize> {
+        let t = &self.terms[set.term];
+        let mut idx = Vec::with_capacity(set.knots.len() * t.n_in);
+        for &k in &set.knots {
+            for &(off, b) in &t.inputs {
+                idx.extend(self.layout.range(k + off, b));
             }
-            idx
-        };
-        let (mut jac_pattern, mut hess_pattern) = (Vec::new(), Vec::new());
+        }
+        idx
+    }
+
+    /// The constraint sets' evaluations, their rows' bounds and the number of rows; their
+    /// Jacobian and Hessian entries appended to the patterns.
+    fn constraint_sets(
+        &self,
+        jac_pattern: &mut Vec<(usize, usize)>,
+        hess_pattern: &mut Vec<(usize, usize)>,
+    ) -> (Vec<SetEval>, Vec<f64>, Vec<f64>, usize) {
         let (mut g_l, mut g_u) = (Vec::new(), Vec::new());
         let mut evals = Vec::new();
         let mut row = 0;
         for (si, set) in self.constraints.iter().enumerate() {
             let t = &self.terms[set.term];
-            let idx = indices(set);
+            let idx = self.indices(set);
             let (jac0, hess0) = (jac_pattern.len(), hess_pattern.len());
             for (i, _) in set.knots.iter().enumerate() {
                 let local = &idx[i * t.n_in..(i + 1) * t.n_in];
@@ -239,11 +301,16 @@ impl Transcription {
             });
             row += set.knots.len() * t.n_out;
         }
+        (evals, g_l, g_u, row)
+    }
+
+    /// The cost sets' evaluations and the gradient's pattern; their Hessian entries appended.
+    fn cost_sets(&self, hess_pattern: &mut Vec<(usize, usize)>) -> (Vec<SetEval>, Vec<usize>) {
         let mut cost_evals = Vec::new();
         let mut grad_pattern = Vec::new();
         for (si, set) in self.costs.iter().enumerate() {
             let t = &self.terms[set.term];
-            let idx = indices(set);
+            let idx = self.indices(set);
             let (jac0, hess0) = (grad_pattern.len(), hess_pattern.len());
             for (i, _) in set.knots.iter().enumerate() {
                 let local = &idx[i * t.n_in..(i + 1) * t.n_in];
@@ -264,9 +331,14 @@ impl Transcription {
                 hess0,
             });
         }
+        (cost_evals, grad_pattern)
+    }
+
+    /// One evaluation thread's workspaces, sized for the largest set.
+    fn scratch(&self, evals: &[SetEval], cost_evals: &[SetEval]) -> Scratch {
         let max_in = evals
             .iter()
-            .chain(&cost_evals)
+            .chain(cost_evals)
             .map(|e| e.idx.len())
             .max()
             .unwrap_or(0);
@@ -280,8 +352,27 @@ impl Transcription {
             })
             .max()
             .unwrap_or(0);
-        let max_out = self
-            .constraints
+        let workspaces = self
+            .terms
+            .iter()
+            .map(|t| {
+                (
+                    t.value().workspace(),
+                    t.jacobian().tape.workspace(),
+                    t.hessian().tape.workspace(),
+                )
+            })
+            .collect();
+        Scratch {
+            workspaces,
+            xs: vec![0.0; max_in],
+            ps: vec![0.0; max_p],
+        }
+    }
+
+    /// The most outputs (values, Jacobian or Hessian entries) of one set's evaluation.
+    fn max_outputs(&self) -> usize {
+        self.constraints
             .iter()
             .chain(&self.costs)
             .map(|s| {
@@ -293,64 +384,7 @@ impl Transcription {
                         .max(t.jacobian().pattern.len())
             })
             .max()
-            .unwrap_or(0);
-        let workspaces: Vec<_> = self
-            .terms
-            .iter()
-            .map(|t| {
-                (
-                    t.value().workspace(),
-                    t.jacobian().tape.workspace(),
-                    t.hessian().tape.workspace(),
-                )
-            })
-            .collect();
-        let plans = [TapeKind::Value, TapeKind::Jacobian, TapeKind::Hessian]
-            .map(|kind| Plan::new(&self, &evals, &cost_evals, kind));
-        let scratch = || Scratch {
-            workspaces: workspaces.clone(),
-            xs: vec![0.0; max_in],
-            ps: vec![0.0; max_p],
-        };
-        let stats = self
-            .terms
-            .iter()
-            .map(|t| TermStats {
-                name: t.name.clone(),
-                rows: 0,
-                instances: 0,
-            })
-            .collect();
-        let mut nlp = TrajectoryNlp {
-            m: row,
-            n,
-            x_l,
-            x_u,
-            g_l,
-            g_u,
-            x0,
-            jac_pattern,
-            hess_pattern,
-            grad_pattern,
-            evals,
-            cost_evals,
-            plans,
-            scratch: [scratch(), scratch()],
-            out: vec![0.0; max_out],
-            eval_time: 0.0,
-            stats,
-            tr: self,
-        };
-        for e in &nlp.evals {
-            let set = &nlp.tr.constraints[e.set];
-            let s = &mut nlp.stats[e.term];
-            s.instances += set.knots.len();
-            s.rows += set.knots.len() * nlp.tr.terms[e.term].n_out;
-        }
-        for e in &nlp.cost_evals {
-            nlp.stats[e.term].instances += nlp.tr.costs[e.set].knots.len();
-        }
-        nlp
+            .unwrap_or(0)
     }
 }
 
@@ -689,6 +723,7 @@ impl Plan {
 }
 
 /// One half's scratch: tape workspaces per term, gathered inputs and parameters.
+#[derive(Clone)]
 struct Scratch {
     workspaces: Vec<(Workspace, Workspace, Workspace)>,
     xs: Vec<f64>,
