@@ -108,185 +108,249 @@ pub struct Workspace {
     lanes: Vec<[f64; LANES]>,
 }
 
+/// The operands of an operation node.
+fn operands(node: Node) -> [Option<NodeId>; 2] {
+    match node {
+        Node::Un(_, a) | Node::Powi(a, _) => [Some(a), None],
+        Node::Bin(_, a, b) => [Some(a), Some(b)],
+        _ => [None, None],
+    }
+}
+
+/// Whether node `id` is an operation (not an input, parameter or constant).
+fn is_op(graph: &Graph, id: NodeId) -> bool {
+    matches!(
+        graph.node(id),
+        Node::Un(..) | Node::Bin(..) | Node::Powi(..)
+    )
+}
+
+/// Which nodes the outputs depend on, and how often each value is used by reachable
+/// operations and the outputs.
+fn reachable_uses(graph: &Graph, outputs: &[NodeId]) -> (Vec<bool>, Vec<u32>) {
+    let n = graph.len();
+    let mut reachable = vec![false; n];
+    for &o in outputs {
+        reachable[o as usize] = true;
+    }
+    for id in (0..n).rev() {
+        if reachable[id] {
+            for a in operands(graph.node(id as NodeId)).into_iter().flatten() {
+                reachable[a as usize] = true;
+            }
+        }
+    }
+    // Uses of every value by reachable operations and outputs.
+    let mut uses = vec![0u32; n];
+    for id in (0..n).filter(|&id| reachable[id]) {
+        for a in operands(graph.node(id as NodeId)).into_iter().flatten() {
+            uses[a as usize] += 1;
+        }
+    }
+    for &o in outputs {
+        uses[o as usize] += 1;
+    }
+    (reachable, uses)
+}
+
+/// The reachable operations, a product used only by one sum or difference fused into it
+/// (multiply-add, multiply-subtract).
+fn fused_operations(graph: &Graph, reachable: &[bool], uses: &[u32]) -> Vec<Pending> {
+    let n = graph.len();
+    // A product used only by one sum or difference is fused into it.
+    let single_product = |id: NodeId| -> Option<(NodeId, NodeId)> {
+        match graph.node(id) {
+            Node::Bin(BinOp::Mul, a, b) if uses[id as usize] == 1 => Some((a, b)),
+            _ => None,
+        }
+    };
+    let mut absorbed = vec![false; n];
+    let mut pending = Vec::new();
+    for id in (0..n).filter(|&id| reachable[id]) {
+        let one = |code, a| Pending {
+            id,
+            code,
+            args: [a, a, a],
+            nargs: 1,
+            exponent: 0,
+        };
+        let two = |code, a, b| Pending {
+            id,
+            code,
+            args: [a, b, b],
+            nargs: 2,
+            exponent: 0,
+        };
+        let three = |code, a, b, c| Pending {
+            id,
+            code,
+            args: [a, b, c],
+            nargs: 3,
+            exponent: 0,
+        };
+        let p = match graph.node(id as NodeId) {
+            Node::Un(op, a) => one(Code::unary(op), a),
+            Node::Powi(a, k) => Pending {
+                exponent: k,
+                ..one(Code::Powi, a)
+            },
+            Node::Bin(BinOp::Add, x, y) => match (single_product(x), single_product(y)) {
+                (Some((a, b)), _) if x != y => {
+                    absorbed[x as usize] = true;
+                    three(Code::MulAdd, a, b, y)
+                }
+                (_, Some((a, b))) if x != y => {
+                    absorbed[y as usize] = true;
+                    three(Code::MulAdd, a, b, x)
+                }
+                _ => two(Code::Add, x, y),
+            },
+            Node::Bin(BinOp::Sub, x, y) => match (single_product(x), single_product(y)) {
+                (Some((a, b)), _) if x != y => {
+                    absorbed[x as usize] = true;
+                    three(Code::MulSub, a, b, y)
+                }
+                (_, Some((a, b))) if x != y => {
+                    absorbed[y as usize] = true;
+                    three(Code::SubMul, a, b, x)
+                }
+                _ => two(Code::Sub, x, y),
+            },
+            Node::Bin(op, a, b) => two(Code::binary(op), a, b),
+            _ => continue,
+        };
+        pending.push(p);
+    }
+    pending.retain(|p| !absorbed[p.id]);
+    pending
+}
+
+/// Orders the operations by level, then by opcode.
+fn schedule(pending: &mut [Pending], n: usize) {
+    // Level schedule: independent operations of one kind become neighbours.
+    let mut level = vec![0u32; n];
+    for p in pending.iter() {
+        level[p.id] = 1 + p.args[..p.nargs]
+            .iter()
+            .map(|&a| level[a as usize])
+            .max()
+            .unwrap_or(0);
+    }
+    // The id makes every key distinct: an unstable sort gives the same order.
+    pending.sort_unstable_by_key(|p| (level[p.id], p.code as u8, p.id));
+}
+
+/// The instructions over slots (linear-scan allocation) and the slots of every node.
+struct Allocation {
+    instrs: Vec<Instr>,
+    blocks: Vec<(Code, u32, u32)>,
+    n_slots: u32,
+    consts: Vec<(u32, f64)>,
+    inputs: Vec<(u32, u32)>,
+    params: Vec<(u32, u32)>,
+    slot: Vec<u32>,
+}
+
+/// Slots for the inputs, parameters and constants for the whole evaluation, and for each
+/// operation's result from its instruction to its value's last use.
+fn allocate(
+    graph: &Graph,
+    reachable: &[bool],
+    pending: &[Pending],
+    outputs: &[NodeId],
+) -> Allocation {
+    let n = graph.len();
+    // Last use of every value, as a position in that order; outputs live to the end.
+    let mut last_use = vec![0usize; n];
+    for (pos, p) in pending.iter().enumerate() {
+        for &a in &p.args[..p.nargs] {
+            last_use[a as usize] = pos;
+        }
+    }
+    for &o in outputs {
+        last_use[o as usize] = usize::MAX;
+    }
+    let mut slot = vec![u32::MAX; n];
+    let mut n_slots = 0u32;
+    let (mut consts, mut inputs, mut params) = (Vec::new(), Vec::new(), Vec::new());
+    let new_slot = |n_slots: &mut u32| {
+        *n_slots += 1;
+        *n_slots - 1
+    };
+    // Inputs, parameters and constants keep their slots for the whole evaluation.
+    for id in (0..n).filter(|&id| reachable[id]) {
+        match graph.node(id as NodeId) {
+            Node::Input(i) => {
+                slot[id] = new_slot(&mut n_slots);
+                inputs.push((slot[id], i));
+            }
+            Node::Param(i) => {
+                slot[id] = new_slot(&mut n_slots);
+                params.push((slot[id], i));
+            }
+            Node::Const(bits) => {
+                slot[id] = new_slot(&mut n_slots);
+                consts.push((slot[id], f64::from_bits(bits)));
+            }
+            _ => {}
+        }
+    }
+    let mut free: Vec<u32> = Vec::new();
+    let mut instrs = Vec::with_capacity(pending.len());
+    let mut blocks: Vec<(Code, u32, u32)> = Vec::new();
+    for (pos, p) in pending.iter().enumerate() {
+        let [a, b, c] = p.args.map(|x| slot[x as usize]);
+        // Operands that die here give their slots back before the result takes one: the
+        // instruction reads all of them before it writes.
+        let mut dying = p.args;
+        let dying = &mut dying[..p.nargs];
+        dying.sort_unstable();
+        for (k, &x) in dying.iter().enumerate() {
+            let repeated = k > 0 && dying[k - 1] == x;
+            if !repeated && is_op(graph, x) && last_use[x as usize] == pos {
+                free.push(slot[x as usize]);
+            }
+        }
+        let dst = free.pop().unwrap_or_else(|| new_slot(&mut n_slots));
+        slot[p.id] = dst;
+        // Powi keeps its exponent where a binary operation has its second slot.
+        let b = if p.code == Code::Powi {
+            p.exponent as u32
+        } else {
+            b
+        };
+        match blocks.last_mut() {
+            Some((code, _, end)) if *code == p.code => *end += 1,
+            _ => blocks.push((p.code, pos as u32, pos as u32 + 1)),
+        }
+        instrs.push(Instr { dst, a, b, c });
+    }
+    Allocation {
+        instrs,
+        blocks,
+        n_slots,
+        consts,
+        inputs,
+        params,
+        slot,
+    }
+}
+
 impl Tape {
     /// Compiles the nodes `outputs` of `graph` (inputs `x[0..n_in]`, parameters `p[0..n_param]`).
     pub(crate) fn compile(graph: &Graph, outputs: &[NodeId], n_in: usize, n_param: usize) -> Tape {
-        let n = graph.len();
-        let operands = |node: Node| -> [Option<NodeId>; 2] {
-            match node {
-                Node::Un(_, a) | Node::Powi(a, _) => [Some(a), None],
-                Node::Bin(_, a, b) => [Some(a), Some(b)],
-                _ => [None, None],
-            }
-        };
-        let is_op = |id: NodeId| {
-            matches!(
-                graph.node(id),
-                Node::Un(..) | Node::Bin(..) | Node::Powi(..)
-            )
-        };
-        let mut reachable = vec![false; n];
-        for &o in outputs {
-            reachable[o as usize] = true;
-        }
-        for id in (0..n).rev() {
-            if reachable[id] {
-                for a in operands(graph.node(id as NodeId)).into_iter().flatten() {
-                    reachable[a as usize] = true;
-                }
-            }
-        }
-        // Uses of every value by reachable operations and outputs.
-        let mut uses = vec![0u32; n];
-        for id in (0..n).filter(|&id| reachable[id]) {
-            for a in operands(graph.node(id as NodeId)).into_iter().flatten() {
-                uses[a as usize] += 1;
-            }
-        }
-        for &o in outputs {
-            uses[o as usize] += 1;
-        }
-        // A product used only by one sum or difference is fused into it.
-        let single_product = |id: NodeId| -> Option<(NodeId, NodeId)> {
-            match graph.node(id) {
-                Node::Bin(BinOp::Mul, a, b) if uses[id as usize] == 1 => Some((a, b)),
-                _ => None,
-            }
-        };
-        let mut absorbed = vec![false; n];
-        let mut pending = Vec::new();
-        for id in (0..n).filter(|&id| reachable[id]) {
-            let one = |code, a| Pending {
-                id,
-                code,
-                args: [a, a, a],
-                nargs: 1,
-                exponent: 0,
-            };
-            let two = |code, a, b| Pending {
-                id,
-                code,
-                args: [a, b, b],
-                nargs: 2,
-                exponent: 0,
-            };
-            let three = |code, a, b, c| Pending {
-                id,
-                code,
-                args: [a, b, c],
-                nargs: 3,
-                exponent: 0,
-            };
-            let p = match graph.node(id as NodeId) {
-                Node::Un(op, a) => one(Code::unary(op), a),
-                Node::Powi(a, k) => Pending {
-                    exponent: k,
-                    ..one(Code::Powi, a)
-                },
-                Node::Bin(BinOp::Add, x, y) => match (single_product(x), single_product(y)) {
-                    (Some((a, b)), _) if x != y => {
-                        absorbed[x as usize] = true;
-                        three(Code::MulAdd, a, b, y)
-                    }
-                    (_, Some((a, b))) if x != y => {
-                        absorbed[y as usize] = true;
-                        three(Code::MulAdd, a, b, x)
-                    }
-                    _ => two(Code::Add, x, y),
-                },
-                Node::Bin(BinOp::Sub, x, y) => match (single_product(x), single_product(y)) {
-                    (Some((a, b)), _) if x != y => {
-                        absorbed[x as usize] = true;
-                        three(Code::MulSub, a, b, y)
-                    }
-                    (_, Some((a, b))) if x != y => {
-                        absorbed[y as usize] = true;
-                        three(Code::SubMul, a, b, x)
-                    }
-                    _ => two(Code::Sub, x, y),
-                },
-                Node::Bin(op, a, b) => two(Code::binary(op), a, b),
-                _ => continue,
-            };
-            pending.push(p);
-        }
-        pending.retain(|p| !absorbed[p.id]);
-        // Level schedule: independent operations of one kind become neighbours.
-        let mut level = vec![0u32; n];
-        for p in &pending {
-            level[p.id] = 1 + p.args[..p.nargs]
-                .iter()
-                .map(|&a| level[a as usize])
-                .max()
-                .unwrap_or(0);
-        }
-        // The id makes every key distinct: an unstable sort gives the same order.
-        pending.sort_unstable_by_key(|p| (level[p.id], p.code as u8, p.id));
-        // Last use of every value, as a position in that order; outputs live to the end.
-        let mut last_use = vec![0usize; n];
-        for (pos, p) in pending.iter().enumerate() {
-            for &a in &p.args[..p.nargs] {
-                last_use[a as usize] = pos;
-            }
-        }
-        for &o in outputs {
-            last_use[o as usize] = usize::MAX;
-        }
-        let mut slot = vec![u32::MAX; n];
-        let mut n_slots = 0u32;
-        let (mut consts, mut inputs, mut params) = (Vec::new(), Vec::new(), Vec::new());
-        let new_slot = |n_slots: &mut u32| {
-            *n_slots += 1;
-            *n_slots - 1
-        };
-        // Inputs, parameters and constants keep their slots for the whole evaluation.
-        for id in (0..n).filter(|&id| reachable[id]) {
-            match graph.node(id as NodeId) {
-                Node::Input(i) => {
-                    slot[id] = new_slot(&mut n_slots);
-                    inputs.push((slot[id], i));
-                }
-                Node::Param(i) => {
-                    slot[id] = new_slot(&mut n_slots);
-                    params.push((slot[id], i));
-                }
-                Node::Const(bits) => {
-                    slot[id] = new_slot(&mut n_slots);
-                    consts.push((slot[id], f64::from_bits(bits)));
-                }
-                _ => {}
-            }
-        }
-        let mut free: Vec<u32> = Vec::new();
-        let mut instrs = Vec::with_capacity(pending.len());
-        let mut blocks: Vec<(Code, u32, u32)> = Vec::new();
-        for (pos, p) in pending.iter().enumerate() {
-            let [a, b, c] = p.args.map(|x| slot[x as usize]);
-            // Operands that die here give their slots back before the result takes one: the
-            // instruction reads all of them before it writes.
-            let mut dying = p.args;
-            let dying = &mut dying[..p.nargs];
-            dying.sort_unstable();
-            for (k, &x) in dying.iter().enumerate() {
-                let repeated = k > 0 && dying[k - 1] == x;
-                if !repeated && is_op(x) && last_use[x as usize] == pos {
-                    free.push(slot[x as usize]);
-                }
-            }
-            let dst = free.pop().unwrap_or_else(|| new_slot(&mut n_slots));
-            slot[p.id] = dst;
-            // Powi keeps its exponent where a binary operation has its second slot.
-            let b = if p.code == Code::Powi {
-                p.exponent as u32
-            } else {
-                b
-            };
-            match blocks.last_mut() {
-                Some((code, _, end)) if *code == p.code => *end += 1,
-                _ => blocks.push((p.code, pos as u32, pos as u32 + 1)),
-            }
-            instrs.push(Instr { dst, a, b, c });
-        }
+        let (reachable, uses) = reachable_uses(graph, outputs);
+        let mut pending = fused_operations(graph, &reachable, &uses);
+        schedule(&mut pending, graph.len());
+        let Allocation {
+            instrs,
+            blocks,
+            n_slots,
+            consts,
+            inputs,
+            params,
+            slot,
+        } = allocate(graph, &reachable, &pending, outputs);
         let outputs = outputs.iter().map(|&o| slot[o as usize]).collect();
         Tape {
             instrs,
