@@ -240,6 +240,21 @@ fn validate_tree(robot: &urdf_rs::Robot) -> Result<(usize, Vec<Vec<usize>>), K> 
     Ok((roots[0], children))
 }
 
+/// The unit axis of joint `j`.
+fn joint_axis(j: &urdf_rs::Joint) -> Result<Vec3<f64>, K> {
+    let a = Vec3(j.axis.xyz.0);
+    finite(
+        &a.0,
+        || format!("<joint name=\"{}\">", j.name),
+        "<axis xyz>",
+    )?;
+    let n = a.norm();
+    if n < 1e-12 {
+        return Err(K::ZeroAxis(j.name.clone()));
+    }
+    Ok(a.scale(1.0 / n))
+}
+
 struct Builder<'a> {
     robot: &'a urdf_rs::Robot,
     raw: &'a HashMap<String, RawJoint>,
@@ -346,19 +361,7 @@ impl<'a> Builder<'a> {
                 });
             }
             let limits = self.limits(j, raw_kind)?;
-            let axis = || -> Result<Vec3<f64>, K> {
-                let a = Vec3(j.axis.xyz.0);
-                finite(
-                    &a.0,
-                    || format!("<joint name=\"{}\">", j.name),
-                    "<axis xyz>",
-                )?;
-                let n = a.norm();
-                if n < 1e-12 {
-                    return Err(K::ZeroAxis(j.name.clone()));
-                }
-                Ok(a.scale(1.0 / n))
-            };
+            let axis = || joint_axis(j);
             let actuated = limits.effort > 0.0;
             let new_body = match raw_kind {
                 "revolute" | "continuous" | "prismatic" => {
@@ -391,64 +394,15 @@ impl<'a> Builder<'a> {
                     child_link.name.clone(),
                     inertia,
                 ),
-                "planar" => {
-                    // Two translations spanning the plane, then the rotation about its normal,
-                    // through massless intermediate bodies.
-                    let n = axis()?;
-                    let helper = if n.0[2].abs() < 0.9 {
-                        Vec3::new(0.0, 0.0, 1.0)
-                    } else {
-                        Vec3::new(1.0, 0.0, 0.0)
-                    };
-                    let t1 = n.cross(&helper);
-                    let t1 = t1.scale(1.0 / t1.norm());
-                    let t2 = t1.cross(&n);
-                    let origin = JointOrigin::PlanarExpansion(j.name.clone());
-                    let free = JointLimits {
-                        lower: f64::NEG_INFINITY,
-                        upper: f64::INFINITY,
-                        ..limits
-                    };
-                    let b1 = self.add_joint(
-                        format!("{}_t1", j.name),
-                        JointKind::Prismatic {
-                            axis: Axis::from_unit(t1),
-                        },
-                        body,
-                        at,
-                        free,
-                        actuated,
-                        origin.clone(),
-                        format!("{}_t1_link", j.name),
-                        Inertia::zero(),
-                    );
-                    let b2 = self.add_joint(
-                        format!("{}_t2", j.name),
-                        JointKind::Prismatic {
-                            axis: Axis::from_unit(t2),
-                        },
-                        Some(b1),
-                        SE3::identity(),
-                        free,
-                        actuated,
-                        origin.clone(),
-                        format!("{}_t2_link", j.name),
-                        Inertia::zero(),
-                    );
-                    self.add_joint(
-                        format!("{}_rot", j.name),
-                        JointKind::Continuous {
-                            axis: Axis::from_unit(n),
-                        },
-                        Some(b2),
-                        SE3::identity(),
-                        free,
-                        actuated,
-                        origin,
-                        child_link.name.clone(),
-                        inertia,
-                    )
-                }
+                "planar" => self.add_planar_joint(
+                    j,
+                    body,
+                    at,
+                    limits,
+                    axis()?,
+                    child_link.name.clone(),
+                    inertia,
+                ),
                 other => {
                     return Err(K::UnknownJointType {
                         joint: j.name.clone(),
@@ -465,6 +419,133 @@ impl<'a> Builder<'a> {
             self.visit(child, Some(new_body), SE3::identity())?;
         }
         Ok(())
+    }
+
+    /// A planar joint with normal `n`: two translations spanning the plane, then the rotation
+    /// about `n`, through massless intermediate bodies; returns the child link's body.
+    #[allow(clippy::too_many_arguments)]
+    fn add_planar_joint(
+        &mut self,
+        j: &urdf_rs::Joint,
+        body: Option<usize>,
+        at: SE3<f64>,
+        limits: JointLimits,
+        n: Vec3<f64>,
+        child_name: String,
+        inertia: Inertia<f64>,
+    ) -> usize {
+        let actuated = limits.effort > 0.0;
+        let helper = if n.0[2].abs() < 0.9 {
+            Vec3::new(0.0, 0.0, 1.0)
+        } else {
+            Vec3::new(1.0, 0.0, 0.0)
+        };
+        let t1 = n.cross(&helper);
+        let t1 = t1.scale(1.0 / t1.norm());
+        let t2 = t1.cross(&n);
+        let origin = JointOrigin::PlanarExpansion(j.name.clone());
+        let free = JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            ..limits
+        };
+        let b1 = self.add_joint(
+            format!("{}_t1", j.name),
+            JointKind::Prismatic {
+                axis: Axis::from_unit(t1),
+            },
+            body,
+            at,
+            free,
+            actuated,
+            origin.clone(),
+            format!("{}_t1_link", j.name),
+            Inertia::zero(),
+        );
+        let b2 = self.add_joint(
+            format!("{}_t2", j.name),
+            JointKind::Prismatic {
+                axis: Axis::from_unit(t2),
+            },
+            Some(b1),
+            SE3::identity(),
+            free,
+            actuated,
+            origin.clone(),
+            format!("{}_t2_link", j.name),
+            Inertia::zero(),
+        );
+        self.add_joint(
+            format!("{}_rot", j.name),
+            JointKind::Continuous {
+                axis: Axis::from_unit(n),
+            },
+            Some(b2),
+            SE3::identity(),
+            free,
+            actuated,
+            origin,
+            child_name,
+            inertia,
+        )
+    }
+
+    /// The floating base's joints under the root link (massless intermediate bodies, the root
+    /// link's inertia on the last); `None`: the root is fixed to the world, its mass the world's.
+    fn add_floating_base(
+        &mut self,
+        base: FloatingBase,
+        root_link: &urdf_rs::Link,
+        root_inertia: Inertia<f64>,
+    ) -> Option<usize> {
+        let axis = |index: usize| Axis::Principal { index, sign: 1.0 };
+        let chain: Vec<(&str, JointKind)> = match base {
+            FloatingBase::None => {
+                self.world_mass += root_inertia.mass;
+                self.frames.push(Frame {
+                    name: root_link.name.clone(),
+                    body: None,
+                    placement: SE3::identity(),
+                    kind: FrameKind::Root,
+                });
+                return None;
+            }
+            FloatingBase::PlanarXZ => vec![
+                ("base_x", JointKind::Prismatic { axis: axis(0) }),
+                ("base_z", JointKind::Prismatic { axis: axis(2) }),
+                ("base_pitch", JointKind::Continuous { axis: axis(1) }),
+            ],
+            FloatingBase::EulerZyx => vec![
+                ("base_x", JointKind::Prismatic { axis: axis(0) }),
+                ("base_y", JointKind::Prismatic { axis: axis(1) }),
+                ("base_z", JointKind::Prismatic { axis: axis(2) }),
+                ("base_yaw", JointKind::Continuous { axis: axis(2) }),
+                ("base_pitch", JointKind::Continuous { axis: axis(1) }),
+                ("base_roll", JointKind::Continuous { axis: axis(0) }),
+            ],
+            FloatingBase::FreeFlyer => vec![("root_joint", JointKind::FreeFlyer)],
+        };
+        let mut parent = None;
+        let last = chain.len() - 1;
+        for (i, (name, kind)) in chain.into_iter().enumerate() {
+            let (child, inertia) = if i == last {
+                (root_link.name.clone(), root_inertia)
+            } else {
+                (format!("{name}_link"), Inertia::zero())
+            };
+            parent = Some(self.add_joint(
+                name.into(),
+                kind,
+                parent,
+                SE3::identity(),
+                JointLimits::free(),
+                false,
+                JointOrigin::FloatingBase,
+                child,
+                inertia,
+            ));
+        }
+        parent
     }
 
     fn limits(&self, j: &urdf_rs::Joint, raw_kind: &str) -> Result<JointLimits, K> {
@@ -569,112 +650,7 @@ fn build(
     };
     let root_link = &robot.links[root];
     let root_inertia = link_inertia(root_link)?;
-    let free = JointLimits::free();
-    let root_body = match options.floating_base {
-        FloatingBase::None => {
-            b.world_mass += root_inertia.mass;
-            b.frames.push(Frame {
-                name: root_link.name.clone(),
-                body: None,
-                placement: SE3::identity(),
-                kind: FrameKind::Root,
-            });
-            None
-        }
-        FloatingBase::PlanarXZ => {
-            let fb = JointOrigin::FloatingBase;
-            let x = Axis::Principal {
-                index: 0,
-                sign: 1.0,
-            };
-            let z = Axis::Principal {
-                index: 2,
-                sign: 1.0,
-            };
-            let y = Axis::Principal {
-                index: 1,
-                sign: 1.0,
-            };
-            let b1 = b.add_joint(
-                "base_x".into(),
-                JointKind::Prismatic { axis: x },
-                None,
-                SE3::identity(),
-                free,
-                false,
-                fb.clone(),
-                "base_x_link".into(),
-                Inertia::zero(),
-            );
-            let b2 = b.add_joint(
-                "base_z".into(),
-                JointKind::Prismatic { axis: z },
-                Some(b1),
-                SE3::identity(),
-                free,
-                false,
-                fb.clone(),
-                "base_z_link".into(),
-                Inertia::zero(),
-            );
-            let b3 = b.add_joint(
-                "base_pitch".into(),
-                JointKind::Continuous { axis: y },
-                Some(b2),
-                SE3::identity(),
-                free,
-                false,
-                fb,
-                root_link.name.clone(),
-                root_inertia,
-            );
-            Some(b3)
-        }
-        FloatingBase::EulerZyx => {
-            let fb = JointOrigin::FloatingBase;
-            let axis = |index: usize| Axis::Principal { index, sign: 1.0 };
-            let chain: [(&str, JointKind); 6] = [
-                ("base_x", JointKind::Prismatic { axis: axis(0) }),
-                ("base_y", JointKind::Prismatic { axis: axis(1) }),
-                ("base_z", JointKind::Prismatic { axis: axis(2) }),
-                ("base_yaw", JointKind::Continuous { axis: axis(2) }),
-                ("base_pitch", JointKind::Continuous { axis: axis(1) }),
-                ("base_roll", JointKind::Continuous { axis: axis(0) }),
-            ];
-            let mut parent = None;
-            for (i, (name, kind)) in chain.into_iter().enumerate() {
-                let last = i == 5;
-                let (child, inertia) = if last {
-                    (root_link.name.clone(), root_inertia)
-                } else {
-                    (format!("{name}_link"), Inertia::zero())
-                };
-                parent = Some(b.add_joint(
-                    name.into(),
-                    kind,
-                    parent,
-                    SE3::identity(),
-                    free,
-                    false,
-                    fb.clone(),
-                    child,
-                    inertia,
-                ));
-            }
-            parent
-        }
-        FloatingBase::FreeFlyer => Some(b.add_joint(
-            "root_joint".into(),
-            JointKind::FreeFlyer,
-            None,
-            SE3::identity(),
-            free,
-            false,
-            JointOrigin::FloatingBase,
-            root_link.name.clone(),
-            root_inertia,
-        )),
-    };
+    let root_body = b.add_floating_base(options.floating_base, root_link, root_inertia);
     if let Some(rb) = root_body {
         b.frames.push(Frame {
             name: root_link.name.clone(),
