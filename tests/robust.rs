@@ -140,14 +140,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
         duration: PushDuration::Knot,
         reaction: Default::default(),
     };
-    let replanned = reject(
-        &task,
-        &reference,
-        &push,
-        Strategy::NonRobust,
-        sturdy_nlp::Backend::default(),
-    )
-    .unwrap();
+    let replanned = reject(&task, &reference, &push, Strategy::NonRobust).unwrap();
     assert!(
         replanned.rejection.rejected(),
         "{:?}",
@@ -209,11 +202,10 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
         duration: PushDuration::Knot,
         reaction: Default::default(),
     };
-    let backend = sturdy_nlp::Backend::default();
     // The same re-plan with an iteration limit of 3: it stops far from converged.
     let mut capped = task.clone();
     capped.task.solver.max_iter = 3;
-    let failed = reject(&capped, &reference, &push, Strategy::NonRobust, backend).unwrap();
+    let failed = reject(&capped, &reference, &push, Strategy::NonRobust).unwrap();
     assert_eq!(
         failed.rejection.stage.status,
         sturdy_nlp::Status::MaxIterations
@@ -223,14 +215,8 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
         v.dynamics > 1e-6,
         "the capped re-plan is already feasible: {v:?}"
     );
-    let (check, trajectory) = feasibility_replan(
-        &task,
-        &reference,
-        &push,
-        &failed.outcome.trajectory,
-        backend,
-    )
-    .unwrap();
+    let (check, trajectory) =
+        feasibility_replan(&task, &reference, &push, &failed.outcome.trajectory).unwrap();
     println!("feasibility re-solve: {check:?}");
     assert!(check.verified, "{check:?}");
     // Independently of the flag: the re-solve's motion, checked here with the push.
@@ -268,7 +254,6 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
         Strategy::NonRobust,
         1000.0,
         0.1,
-        sturdy_nlp::Backend::default(),
     )
     .unwrap();
     for s in &found.steps {
@@ -331,18 +316,10 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
         duration: PushDuration::Held,
         reaction: Default::default(),
     };
-    let backend = sturdy_nlp::Backend::default();
     let start = 300.0;
-    let handled = reject(
-        &task,
-        &reference,
-        &push(start),
-        Strategy::NonRobust,
-        backend,
-    )
-    .unwrap();
+    let handled = reject(&task, &reference, &push(start), Strategy::NonRobust).unwrap();
     assert!(handled.rejection.rejected(), "{:?}", handled.outcome.status);
-    let nlp = largest_push_nlp(&task, &reference, &handled, backend).unwrap();
+    let nlp = largest_push_nlp(&task, &reference, &handled).unwrap();
     println!(
         "largest push as one NLP: {} after {} iterations, {} N",
         nlp.status, nlp.iterations, nlp.magnitude
@@ -366,7 +343,6 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
         &reference,
         &push(2.0 * nlp.magnitude),
         Strategy::NonRobust,
-        backend,
     )
     .unwrap();
     assert!(!beyond.rejection.rejected(), "{:?}", beyond.outcome.status);
@@ -453,9 +429,7 @@ fn the_3d_biped_solves_with_the_robustness_term() {
 #[test]
 fn the_sweep_trades_effort_for_rho() {
     let task = task("stand_shift_robust");
-    let sweep =
-        sturdy_task::sweep_weights(&task, &[0.0, 20.0], sturdy_nlp::Backend::default(), &|_| {})
-            .unwrap();
+    let sweep = sturdy_task::sweep_weights(&task, &[0.0, 20.0], &|_| {}).unwrap();
     let (plain, robust) = (&sweep.points[0], &sweep.points[1]);
     assert!(plain.passed && robust.passed);
     assert!((plain.mean_rho + sweep.shared[1].objective).abs() < 1e-9 * plain.mean_rho);
@@ -498,9 +472,8 @@ fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
         duration: PushDuration::Held,
         reaction,
     };
-    let backend = sturdy_nlp::Backend::default();
     let at_push = push(Reaction::AtPush);
-    let handled = reject(&task, &reference, &at_push, Strategy::NonRobust, backend).unwrap();
+    let handled = reject(&task, &reference, &at_push, Strategy::NonRobust).unwrap();
     println!(
         "{:.1} N held, torques react at the push: {} after {} iterations",
         0.95 * smallest,
@@ -512,7 +485,7 @@ fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
     let v = verify(&sub, &handled.outcome.trajectory);
     assert!(v.failures(&sturdy_task::LIMITS).is_empty(), "{v:?}");
     let next_knot = push(Reaction::NextKnot);
-    let failed = reject(&task, &reference, &next_knot, Strategy::NonRobust, backend).unwrap();
+    let failed = reject(&task, &reference, &next_knot, Strategy::NonRobust).unwrap();
     println!(
         "torques as planned at the push: {} after {} iterations",
         failed.rejection.stage.status, failed.rejection.stage.iterations

@@ -3,7 +3,7 @@
 
 use crate::solve::{check_out_folder, default_out};
 use std::path::{Path, PathBuf};
-use sturdy_nlp::{Backend, Status};
+use sturdy_nlp::Status;
 use sturdy_task::{
     largest_push, load_task, read_trajectory, reject, solve_task, suf_radii, verify, write_files,
     Push, PushDuration, Reaction, ResolvedTask, ResultFile, Strategy, Trajectory,
@@ -173,16 +173,8 @@ fn find_largest(
 ) -> Result<bool, String> {
     let (direction, duration, reaction) = (push.force.clone(), push.duration, push.reaction);
     let start = args.magnitude.unwrap_or(suf.max(50.0));
-    let found = largest_push(
-        task,
-        reference,
-        &push,
-        strategy,
-        start,
-        0.02,
-        Backend::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    let found =
+        largest_push(task, reference, &push, strategy, start, 0.02).map_err(|e| e.to_string())?;
     println!("bisection ({duration:?} push, {strategy:?} re-plan, torques react {reaction:?}):");
     let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
         format!(
@@ -274,8 +266,7 @@ fn replan_once(
     dir: &Path,
 ) -> Result<bool, String> {
     push.force.iter_mut().for_each(|d| *d *= magnitude);
-    let replanned =
-        reject(task, reference, &push, strategy, Backend::default()).map_err(|e| e.to_string())?;
+    let replanned = reject(task, reference, &push, strategy).map_err(|e| e.to_string())?;
     let rejection = &replanned.rejection;
     let suf = if rejection.rho.is_empty() {
         "no SUF (no metric at the last iterate)".to_string()

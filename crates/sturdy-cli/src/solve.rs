@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 use sturdy_nlp::Backend;
-use sturdy_task::{load_task, solve_task_with, write_files, ResolvedTask, ResultFile};
+use sturdy_task::{load_task, solve_task, write_files, ResolvedTask, ResultFile};
 
 /// The default output folder of a task: `results/<task name>`.
 pub(crate) fn default_out(task: &ResolvedTask) -> PathBuf {
@@ -118,7 +118,8 @@ pub fn solve(
     task.export_nlp = export_nlp;
     let dir = out.unwrap_or_else(|| default_out(&task));
     check_out_folder(&dir)?;
-    let outcome = solve_task_with(&task, backend).map_err(|e| e.to_string())?;
+    task.backend = backend;
+    let outcome = solve_task(&task).map_err(|e| e.to_string())?;
     let result = ResultFile::new(&task, &outcome);
     let mut files = vec![
         (

@@ -13,7 +13,8 @@ pub fn run(
     backend_name: &str,
 ) -> Result<bool, String> {
     let backend = backend(backend_name)?;
-    let task = load_task(path).map_err(|e| e.to_string())?;
+    let mut task = load_task(path).map_err(|e| e.to_string())?;
+    task.backend = backend;
     if task.contacts.is_empty() {
         return Err(format!("{}: a sweep of w_ρ needs contacts", path.display()));
     }
@@ -30,7 +31,7 @@ pub fn run(
     );
     bar.set_message(format!("{}: sweep", task.task.name));
     let t0 = std::time::Instant::now();
-    let sweep = sweep_weights(&task, weights, backend, &|p| {
+    let sweep = sweep_weights(&task, weights, &|p| {
         let line = format!(
             "  w_ρ = {:<5}: {} {}, mean ρ {:.2} N, effort {:.4}{}",
             p.weight,

@@ -11,7 +11,7 @@ use crate::solve::{
     extract, robustness_metric, solve_nlp, solve_stage, warm_options, Outcome, StageReport,
 };
 use serde::{Deserialize, Serialize};
-use sturdy_nlp::{Backend, Status};
+use sturdy_nlp::Status;
 
 /// How long the push lasts (the thesis does not say).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -230,12 +230,11 @@ pub fn reject(
     reference: &Trajectory,
     push: &Push,
     strategy: Strategy,
-    backend: Backend,
 ) -> Result<Replanned, TaskError> {
     let sub = replan_task(task, reference, push, strategy)?;
     let guess = guess_from(&sub, reference, push.knot)?;
     let options = warm_options(&sub, sub.task.robustness.as_ref());
-    let (status, trajectory, stage) = solve_stage(&sub, &guess, "replan", &options, backend);
+    let (status, trajectory, stage) = solve_stage(&sub, &guess, "replan", &options);
     let mut rejection = Rejection {
         push: push.clone(),
         strategy,
@@ -323,7 +322,6 @@ pub fn feasibility_replan(
     reference: &Trajectory,
     push: &Push,
     start: &Trajectory,
-    backend: Backend,
 ) -> Result<(FeasibilityCheck, Trajectory), TaskError> {
     let mut sub = replan_task(task, reference, push, Strategy::NonRobust)?;
     sub.objective_scale = 1e-6;
@@ -331,7 +329,7 @@ pub fn feasibility_replan(
     // A robust re-plan's trajectory carries its K̄, ρ and slack, which this re-plan has not.
     let mut start = start.clone();
     start.robust = None;
-    let (_, trajectory, stage) = solve_stage(&sub, &start, "feasibility", &options, backend);
+    let (_, trajectory, stage) = solve_stage(&sub, &start, "feasibility", &options);
     let check = crate::verify(&sub, &trajectory);
     log::info!(
         "feasibility re-solve: {} after {} iterations; {}",
@@ -404,7 +402,6 @@ pub fn largest_push(
     strategy: Strategy,
     start: f64,
     tolerance: f64,
-    backend: Backend,
 ) -> Result<LargestPush, TaskError> {
     let mut steps = Vec::new();
     // The re-plan of the largest push that converged so far (the NLP's start), and the motion
@@ -416,7 +413,7 @@ pub fn largest_push(
             force: unit.force.iter().map(|d| d * magnitude).collect(),
             ..unit.clone()
         };
-        let replanned = reject(task, reference, &push, strategy, backend)?;
+        let replanned = reject(task, reference, &push, strategy)?;
         let r = replanned.rejection.clone();
         log::info!(
             "push {magnitude:.1} N: {} after {} iterations",
@@ -435,18 +432,13 @@ pub fn largest_push(
             nearest = Some(replanned.outcome.trajectory.clone());
         } else {
             let start = nearest.as_ref().unwrap_or(&replanned.outcome.trajectory);
-            let (check, motion) = feasibility_replan(task, reference, &push, start, backend)?;
+            let (check, motion) = feasibility_replan(task, reference, &push, start)?;
             handled = check.verified;
             let undecided = !check.verified && check.status != Status::LocallyInfeasible;
             let mut found = check.verified.then_some(motion);
             if undecided && nearest.is_some() {
-                let (check, motion) = feasibility_replan(
-                    task,
-                    reference,
-                    &push,
-                    &replanned.outcome.trajectory,
-                    backend,
-                )?;
+                let (check, motion) =
+                    feasibility_replan(task, reference, &push, &replanned.outcome.trajectory)?;
                 handled = check.verified;
                 found = check.verified.then_some(motion);
                 retry = Some(check);
@@ -499,7 +491,7 @@ pub fn largest_push(
         }
     }
     let nlp = match &best {
-        Some(start) => Some(largest_push_nlp(task, reference, start, backend)?),
+        Some(start) => Some(largest_push_nlp(task, reference, start)?),
         None => None,
     };
     Ok(LargestPush {
@@ -523,7 +515,6 @@ pub fn largest_push_nlp(
     task: &ResolvedTask,
     reference: &Trajectory,
     start: &Replanned,
-    backend: Backend,
 ) -> Result<PushNlp, TaskError> {
     let push = &start.rejection.push;
     let magnitude = push.force.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -548,13 +539,8 @@ pub fn largest_push_nlp(
         });
     }
     let options = warm_options(&sub, sub.task.robustness.as_ref());
-    let (nlp, blocks, sol, stage) = solve_nlp(
-        &sub,
-        &start.outcome.trajectory,
-        "largest_push",
-        &options,
-        backend,
-    );
+    let (nlp, blocks, sol, stage) =
+        solve_nlp(&sub, &start.outcome.trajectory, "largest_push", &options);
     let magnitude = blocks
         .push_magnitude
         .map(|b| sol.x[nlp.layout().range(0, b)][0])

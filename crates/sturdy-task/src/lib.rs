@@ -60,7 +60,7 @@ pub use results::{
 pub use schema::*;
 pub use solve::{
     build, extract, metric_stage, nlp_size, robustness_metric, solve_nominal, solve_robust_from,
-    solve_task, solve_task_with, NlpSize, Outcome, StageReport,
+    solve_task, NlpSize, Outcome, StageReport,
 };
 pub use sweep::{effort, sweep_weights, Sweep, SweepPoint};
 pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};

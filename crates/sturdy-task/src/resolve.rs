@@ -7,6 +7,7 @@ use crate::schema::{Base, Condition, Conditions, ContactRows, ScheduleSpec, Sche
 use std::path::{Path, PathBuf};
 use sturdy_contact::{ContactPoint, Schedule, StanceInterval};
 use sturdy_model::{load_urdf_file, FloatingBase, Model, ModelOptions};
+use sturdy_nlp::Backend;
 
 /// A condition on coordinate `index` at the first or last knot.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +76,8 @@ pub struct ResolvedTask {
     /// The robustness measure of the robust pipeline ([`ResolvedTask::set_metric`]; the SUF
     /// radius unless set).
     pub metric: Metric,
+    /// The solver every stage runs: sturdy's own; `Ripopt` (feature `ripopt`) for cross-checks.
+    pub backend: Backend,
 }
 
 /// What makes a task a re-plan from an instance of disturbance (Eq 37).
@@ -323,6 +326,7 @@ pub fn resolve_model(
         objective_scale: 1.0,
         export_nlp: None,
         metric: Metric::default(),
+        backend: Backend::default(),
     })
 }
 

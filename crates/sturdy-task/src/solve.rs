@@ -8,7 +8,7 @@ use crate::resolve::ResolvedTask;
 use crate::schema::Pipeline;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-use sturdy_nlp::{solve_with_backend, Backend, Solution, Status};
+use sturdy_nlp::{solve_with_backend, Solution, Status};
 use sturdy_transcription::TrajectoryNlp;
 
 /// Size of an NLP.
@@ -172,9 +172,8 @@ pub(crate) fn solve_stage(
     guess: &Trajectory,
     name: &str,
     options: &sturdy_nlp::Options,
-    backend: Backend,
 ) -> (Status, Trajectory, StageReport) {
-    let (nlp, blocks, sol, stage) = solve_nlp(task, guess, name, options, backend);
+    let (nlp, blocks, sol, stage) = solve_nlp(task, guess, name, options);
     let trajectory = extract(&nlp, &blocks, &sol.x, task);
     (sol.status, trajectory, stage)
 }
@@ -185,7 +184,6 @@ pub(crate) fn solve_nlp(
     guess: &Trajectory,
     name: &str,
     options: &sturdy_nlp::Options,
-    backend: Backend,
 ) -> (TrajectoryNlp, Blocks, Solution, StageReport) {
     let t0 = Instant::now();
     let (tr, blocks) = Formulation::standard(task).build(task, guess);
@@ -208,7 +206,7 @@ pub(crate) fn solve_nlp(
             log::warn!("{}: {e}", file.display());
         }
     }
-    let sol: Solution = solve_with_backend(&mut nlp, options, backend);
+    let sol: Solution = solve_with_backend(&mut nlp, options, task.backend);
     let stage = StageReport {
         name: name.into(),
         status: sol.status,
@@ -239,20 +237,11 @@ pub fn robustness_metric(
 }
 
 /// Stage 1 of the robust pipeline: the task without its robustness term (Eq 9).
-pub fn solve_nominal(
-    task: &ResolvedTask,
-    backend: Backend,
-) -> Result<(Status, Trajectory, StageReport), TaskError> {
+pub fn solve_nominal(task: &ResolvedTask) -> Result<(Status, Trajectory, StageReport), TaskError> {
     let mut plain = task.clone();
     plain.task.robustness = None;
     let guess = initial_guess(&plain)?;
-    Ok(solve_stage(
-        &plain,
-        &guess,
-        "trajectory",
-        &task.task.solver,
-        backend,
-    ))
+    Ok(solve_stage(&plain, &guess, "trajectory", &task.task.solver))
 }
 
 /// Stage 2: the measure at a fixed trajectory (for the SUF radius Eq 30 unsmoothed), exactly,
@@ -307,17 +296,10 @@ pub fn solve_robust_from(
     spec: &crate::schema::Robustness,
     first: &Trajectory,
     metric: &Evaluation,
-    backend: Backend,
 ) -> (Status, Trajectory, StageReport) {
     let mut guess = first.clone();
     task.metric.0.warm_start(&mut guess, metric, spec);
-    solve_stage(
-        task,
-        &guess,
-        "robust",
-        &warm_options(task, Some(spec)),
-        backend,
-    )
+    solve_stage(task, &guess, "robust", &warm_options(task, Some(spec)))
 }
 
 /// Solver options of a warm-started stage (the robust stage, a re-plan): the robustness
@@ -337,10 +319,10 @@ pub(crate) fn warm_options(
     }
 }
 
-/// Solves the task with the given backend: Eq 9, or with a robustness term the pipeline it
+/// Solves the task (with its [`ResolvedTask::backend`]): Eq 9, or with a robustness term the pipeline it
 /// asks for (Section II-C): the three stages (non-robust solve, exact metric at that
 /// trajectory, robust solve started from both) or the robust solve alone.
-pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome, TaskError> {
+pub fn solve_task(task: &ResolvedTask) -> Result<Outcome, TaskError> {
     let spec = task
         .task
         .robustness
@@ -349,7 +331,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
     let Some(spec) = spec else {
         let guess = initial_guess(task)?;
         let (status, trajectory, stage) =
-            solve_stage(task, &guess, "trajectory", &task.task.solver, backend);
+            solve_stage(task, &guess, "trajectory", &task.task.solver);
         return Ok(Outcome {
             status,
             trajectory,
@@ -360,7 +342,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
     let mut stages = Vec::new();
     let (status, trajectory) = match spec.pipeline {
         Pipeline::ThreeStage => {
-            let (status, first, stage) = solve_nominal(task, backend)?;
+            let (status, first, stage) = solve_nominal(task)?;
             stages.push(stage);
             if !matches!(status, Status::Optimal | Status::Acceptable) {
                 return Ok(Outcome {
@@ -381,7 +363,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
                     metric: Some(metric),
                 });
             }
-            let (status, robust, stage) = solve_robust_from(task, &spec, &first, &metric, backend);
+            let (status, robust, stage) = solve_robust_from(task, &spec, &first, &metric);
             stages.push(stage);
             (status, robust)
         }
@@ -391,7 +373,7 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
                 .solver
                 .clone()
                 .unwrap_or_else(|| task.task.solver.clone());
-            let (status, robust, stage) = solve_stage(task, &guess, "robust", &options, backend);
+            let (status, robust, stage) = solve_stage(task, &guess, "robust", &options);
             stages.push(stage);
             (status, robust)
         }
@@ -403,9 +385,4 @@ pub fn solve_task_with(task: &ResolvedTask, backend: Backend) -> Result<Outcome,
         stages,
         metric,
     })
-}
-
-/// Solves the task with sturdy's own solver.
-pub fn solve_task(task: &ResolvedTask) -> Result<Outcome, TaskError> {
-    solve_task_with(task, Backend::default())
 }

@@ -10,7 +10,6 @@ use crate::solve::{
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sturdy_nlp::Backend;
 
 /// One point of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -51,11 +50,10 @@ pub struct Sweep {
 pub fn sweep_weights(
     task: &ResolvedTask,
     weights: &[f64],
-    backend: Backend,
     done: &(dyn Fn(&SweepPoint) + Sync),
 ) -> Result<Sweep, TaskError> {
     let base: Robustness = task.task.robustness.clone().unwrap_or_default();
-    let (status, first, stage1) = solve_nominal(task, backend)?;
+    let (status, first, stage1) = solve_nominal(task)?;
     let mut shared = vec![stage1];
     if !matches!(
         status,
@@ -92,7 +90,7 @@ pub fn sweep_weights(
                 let mut t = task.clone();
                 t.task.robustness = Some(spec.clone());
                 let (s, traj, stage): (_, Trajectory, _) =
-                    solve_robust_from(&t, &spec, &first, &metric, backend);
+                    solve_robust_from(&t, &spec, &first, &metric);
                 let rho = robustness_metric(&t, &traj)?.value;
                 SweepPoint {
                     weight: w,

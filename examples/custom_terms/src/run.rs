@@ -3,7 +3,6 @@
 
 use crate::{com_heights, CaptureMargin, ComHeight};
 use std::path::{Path, PathBuf};
-use sturdy_nlp::Backend;
 use sturdy_task::{
     initial_guess, load_task, reject, solve_task, sweep_weights, write_files, Outcome, Push,
     PushDuration, Replanned, ResolvedTask, ResultFile, Strategy, Sweep,
@@ -64,8 +63,7 @@ pub fn run(task_file: &Path, out: &Path) -> Result<Summary, String> {
     let pipeline = solve_task(&task).map_err(|e| e.to_string())?;
     files.extend(write_result(&task, &pipeline, &out.join("pipeline"))?);
 
-    let sweep = sweep_weights(&task, &SWEEP_WEIGHTS, Backend::default(), &|_| {})
-        .map_err(|e| e.to_string())?;
+    let sweep = sweep_weights(&task, &SWEEP_WEIGHTS, &|_| {}).map_err(|e| e.to_string())?;
     let mut sweep_files = vec![(
         "sweep.json".to_string(),
         serde_json::to_vec_pretty(&sweep).map_err(|e| e.to_string())?,
@@ -79,14 +77,8 @@ pub fn run(task_file: &Path, out: &Path) -> Result<Summary, String> {
         duration: PushDuration::Knot,
         reaction: Default::default(),
     };
-    let replan = reject(
-        &task,
-        &pipeline.trajectory,
-        &push,
-        Strategy::Robust,
-        Backend::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    let replan =
+        reject(&task, &pipeline.trajectory, &push, Strategy::Robust).map_err(|e| e.to_string())?;
     files.extend(write_result(
         &replan.task,
         &replan.outcome,

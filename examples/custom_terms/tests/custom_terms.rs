@@ -6,7 +6,6 @@ use custom_terms::{com_heights, run, CaptureMargin, ComHeight};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-use sturdy_nlp::Backend;
 use sturdy_task::{
     Build, Component, Outcome, Push, PushDuration, ResolvedTask, Solved, Strategy, Trajectory,
 };
@@ -109,14 +108,8 @@ fn the_com_cost_reaches_every_stage_replan_and_result_file() {
         duration: PushDuration::Knot,
         reaction: Default::default(),
     };
-    let replan = sturdy_task::reject(
-        &task,
-        &reference.trajectory,
-        &push,
-        Strategy::Robust,
-        Backend::default(),
-    )
-    .unwrap();
+    let replan =
+        sturdy_task::reject(&task, &reference.trajectory, &push, Strategy::Robust).unwrap();
     assert!(
         replan.rejection.rejected(),
         "{:?}",

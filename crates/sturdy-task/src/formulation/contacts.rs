@@ -5,7 +5,7 @@
 //! midpoint counterparts.
 
 use super::selection::{axes_label, component_points, ContactSelection};
-use super::{Build, Component, PointBlocks};
+use super::{zeros, Build, Component, PointBlocks};
 use crate::resolve::ResolvedTask;
 use crate::schema::{ContactRows, Scheme};
 use sturdy_ad::Var;
@@ -128,12 +128,7 @@ fn contact_terms(
             },
         ));
         let rows = comps.len();
-        tr.add_constraints(
-            term,
-            &knots,
-            |_| vec![],
-            |_| (vec![0.0; rows], vec![0.0; rows]),
-        );
+        tr.add_constraints(term, &knots, |_| vec![], |_| zeros(rows));
     }
     for ((c, axes), knots) in holds {
         let (c, axes) = (*c, axes.clone());
@@ -199,12 +194,7 @@ fn stance_velocity_terms(
             },
         ));
         let rows = comps.len();
-        tr.add_constraints(
-            term,
-            &knots,
-            |_| vec![],
-            |_| (vec![0.0; rows], vec![0.0; rows]),
-        );
+        tr.add_constraints(term, &knots, |_| vec![], |_| zeros(rows));
     }
 }
 
