@@ -141,12 +141,7 @@ fn contact_terms(
             axes.iter().map(|&i| p[i]).collect()
         }));
         let rows = axes.len();
-        tr.add_constraints(
-            hold,
-            knots,
-            |_| vec![],
-            |_| (vec![0.0; rows], vec![0.0; rows]),
-        );
+        tr.add_constraints(hold, knots, |_| vec![], |_| zeros(rows));
     }
     if task.contact_rows() == ContactRows::Stabilized {
         stance_velocity_terms(tr, task, q, v, &selection.velocity);
@@ -293,11 +288,6 @@ fn midpoint_contact_terms(
             },
         ));
         let rows = axes.len();
-        tr.add_constraints(
-            hold,
-            knots,
-            |_| vec![],
-            |_| (vec![0.0; rows], vec![0.0; rows]),
-        );
+        tr.add_constraints(hold, knots, |_| vec![], |_| zeros(rows));
     }
 }
