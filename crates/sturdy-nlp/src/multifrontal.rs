@@ -1852,8 +1852,8 @@ mod tests {
 
     /// The factor and the solves are the same, to the bit, whatever the number of parallel
     /// workers: each front's arithmetic does not depend on who factors it or solves with it
-    /// (200 patterns and up to 6 workers: with 20 and up to 3, a parallel forward solve of
-    /// session 14 that replayed the subtrees' updates of the top's rows in the wrong order
+    /// (200 patterns and up to 6 workers: with 20 and up to 3, a parallel forward solve
+    /// that replayed the subtrees' updates of the top's rows in the wrong order
     /// went unnoticed). The values make the
     /// primal block indefinite, so that pivots are delayed, also across workers' subtrees.
     /// Nor does the factor depend on how many eliminated pivots wait to update their panel
