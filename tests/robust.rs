@@ -7,7 +7,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::path::PathBuf;
-use sturdy_task::{load_task, solve_task, suf_problem, verify, Outcome, ResolvedTask};
+use sturdy_task::{load_task, metric::suf_problem, solve_task, verify, Outcome, ResolvedTask};
 
 fn task(name: &str) -> ResolvedTask {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../tasks/{name}.ron"));
@@ -56,7 +56,11 @@ fn solve_and_check_rho(name: &str) -> (ResolvedTask, Outcome) {
     // Every check of `sturdy solve`: dynamics, defects, stance points still and in place,
     // swing clearance, limits, final equilibrium, roughness.
     let v = verify(&task, &out.trajectory);
-    assert_eq!(v.failures(&sturdy_task::LIMITS), vec![], "{name}: {v:?}");
+    assert_eq!(
+        v.failures(&sturdy_task::verify::LIMITS),
+        vec![],
+        "{name}: {v:?}"
+    );
     let robust = out
         .trajectory
         .robust
@@ -129,7 +133,7 @@ fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
 
 #[test]
 fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
-    use sturdy_task::{reject, Push, PushDuration, Strategy};
+    use sturdy_task::disturb::{reject, Push, PushDuration, Strategy};
     let task = task("stand_shift");
     let reference = solve_task(&task).unwrap().trajectory;
     let k0 = 25;
@@ -193,7 +197,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
 /// chance) converges, and its re-plan passes the f64 verifier with the push included.
 #[test]
 fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
-    use sturdy_task::{feasibility_replan, reject, Push, PushDuration, Strategy};
+    use sturdy_task::disturb::{feasibility_replan, reject, Push, PushDuration, Strategy};
     let task = task("stand_shift");
     let reference = solve_task(&task).unwrap().trajectory;
     let push = Push {
@@ -220,12 +224,13 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
     println!("feasibility re-solve: {check:?}");
     assert!(check.verified, "{check:?}");
     // Independently of the flag: the re-solve's motion, checked here with the push.
-    let sub = sturdy_task::replan_task(&task, &reference, &push, Strategy::NonRobust).unwrap();
+    let sub =
+        sturdy_task::disturb::replan_task(&task, &reference, &push, Strategy::NonRobust).unwrap();
     let v = verify(&sub, &trajectory);
     assert!(
         v.holds(
-            sturdy_task::VERIFIED_TOLERANCE,
-            sturdy_task::VERIFIED_TOLERANCE
+            sturdy_task::disturb::VERIFIED_TOLERANCE,
+            sturdy_task::disturb::VERIFIED_TOLERANCE
         ),
         "{v:?}"
     );
@@ -237,7 +242,7 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
 /// last iterate; and only a `LocallyInfeasible` last re-solve makes a boundary a verdict.
 #[test]
 fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
-    use sturdy_task::{largest_push, Push, PushDuration, Strategy};
+    use sturdy_task::disturb::{largest_push, Push, PushDuration, Strategy};
     let task = task("stand_shift");
     let reference = solve_task(&task).unwrap().trajectory;
     let mut capped = task.clone();
@@ -303,7 +308,7 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
 /// push is not handled.
 #[test]
 fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
-    use sturdy_task::{largest_push_nlp, reject, Push, PushDuration, Strategy};
+    use sturdy_task::disturb::{largest_push_nlp, reject, Push, PushDuration, Strategy};
     let task = task("walk_2m_5steps");
     let reference = solve_task(&task).unwrap().trajectory;
     let k0 = 16;
@@ -361,7 +366,7 @@ fn robust_double_stance_has_twice_the_non_robust_rho() {
     let (task, out) = solve_and_check_rho("walk_1p5m_ds30_robust");
     let plain = solve_task(&self::task("walk_1p5m_ds30")).unwrap();
     assert_eq!(plain.status, sturdy_nlp::Status::Optimal);
-    let before = sturdy_task::suf_radii(&task, &plain.trajectory).unwrap();
+    let before = sturdy_task::metric::suf_radii(&task, &plain.trajectory).unwrap();
     let after = out.metric.as_ref().and_then(|m| m.suf.as_ref()).unwrap();
     let foot = |k: usize, side: &str| {
         (0..task.contacts.len())
@@ -429,7 +434,7 @@ fn the_3d_biped_solves_with_the_robustness_term() {
 #[test]
 fn the_sweep_trades_effort_for_rho() {
     let task = task("stand_shift_robust");
-    let sweep = sturdy_task::sweep_weights(&task, &[0.0, 20.0], &|_| {}).unwrap();
+    let sweep = sturdy_task::sweep::sweep_weights(&task, &[0.0, 20.0], &|_| {}).unwrap();
     let (plain, robust) = (&sweep.points[0], &sweep.points[1]);
     assert!(plain.passed && robust.passed);
     assert!((plain.mean_rho + sweep.shared[1].objective).abs() < 1e-9 * plain.mean_rho);
@@ -455,7 +460,10 @@ fn the_sweep_trades_effort_for_rho() {
 /// rests the right knee on its limit, and the push's acceleration drives it in.
 #[test]
 fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
-    use sturdy_task::{reject, suf_radii, Push, PushDuration, Reaction, Strategy};
+    use sturdy_task::{
+        disturb::{reject, Push, PushDuration, Reaction, Strategy},
+        metric::suf_radii,
+    };
     let task = task("stand_shift_robust");
     let reference = solve_task(&task).unwrap().trajectory;
     let metric = suf_radii(&task, &reference).unwrap();
@@ -481,9 +489,10 @@ fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
         handled.rejection.stage.iterations
     );
     assert!(handled.rejection.rejected(), "{:?}", handled.outcome.status);
-    let sub = sturdy_task::replan_task(&task, &reference, &at_push, Strategy::NonRobust).unwrap();
+    let sub = sturdy_task::disturb::replan_task(&task, &reference, &at_push, Strategy::NonRobust)
+        .unwrap();
     let v = verify(&sub, &handled.outcome.trajectory);
-    assert!(v.failures(&sturdy_task::LIMITS).is_empty(), "{v:?}");
+    assert!(v.failures(&sturdy_task::verify::LIMITS).is_empty(), "{v:?}");
     let next_knot = push(Reaction::NextKnot);
     let failed = reject(&task, &reference, &next_knot, Strategy::NonRobust).unwrap();
     println!(

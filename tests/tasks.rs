@@ -75,13 +75,13 @@ fn solve_and_check(name: &str) -> (ResolvedTask, Trajectory) {
         v.equilibrium
     );
     assert!(
-        v.roughness <= sturdy_task::ROUGHNESS_LIMIT,
+        v.roughness <= sturdy_task::verify::ROUGHNESS_LIMIT,
         "{name}: roughness {:.3} ({})",
         v.roughness,
         v.roughest
     );
     // And every check of `sturdy solve`, with its limits.
-    assert_eq!(v.failures(&sturdy_task::LIMITS), vec![], "{name}");
+    assert_eq!(v.failures(&sturdy_task::verify::LIMITS), vec![], "{name}");
     (task, out.trajectory)
 }
 
@@ -261,27 +261,27 @@ fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
     let text = std::fs::read_to_string(&path).unwrap();
     for (dynamics, scheme) in [
         (
-            sturdy_task::DynamicsForm::Forward,
-            sturdy_task::Scheme::Trapezoidal,
+            sturdy_task::schema::DynamicsForm::Forward,
+            sturdy_task::schema::Scheme::Trapezoidal,
         ),
         (
-            sturdy_task::DynamicsForm::Inverse,
-            sturdy_task::Scheme::SecondOrderTrapezoidal,
+            sturdy_task::schema::DynamicsForm::Inverse,
+            sturdy_task::schema::Scheme::SecondOrderTrapezoidal,
         ),
         (
-            sturdy_task::DynamicsForm::Forward,
-            sturdy_task::Scheme::SecondOrderTrapezoidal,
+            sturdy_task::schema::DynamicsForm::Forward,
+            sturdy_task::schema::Scheme::SecondOrderTrapezoidal,
         ),
     ] {
-        let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+        let mut t = sturdy_task::task::parse_task(&text, &path).unwrap();
         t.dynamics = dynamics;
         t.scheme = scheme;
-        let task = sturdy_task::resolve(t, &path).unwrap();
+        let task = sturdy_task::task::resolve(t, &path).unwrap();
         let out = solve_task(&task).unwrap();
         assert_eq!(out.status, Status::Optimal, "{dynamics:?} {scheme:?}");
         assert_eq!(
             out.trajectory.midpoints.is_some(),
-            scheme == sturdy_task::Scheme::HermiteSimpson
+            scheme == sturdy_task::schema::Scheme::HermiteSimpson
         );
         let v = verify(&task, &out.trajectory);
         assert!(
@@ -295,19 +295,19 @@ fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
 fn per_phase_time_steps() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
     let text = std::fs::read_to_string(&path).unwrap();
-    let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+    let mut t = sturdy_task::task::parse_task(&text, &path).unwrap();
     // Coarse for the first second, fine for the second: 40 + 60 intervals = 101 knots.
     t.time_steps = Some(vec![
-        sturdy_task::TimePhase {
+        sturdy_task::schema::TimePhase {
             duration: 1.0,
             intervals: 40,
         },
-        sturdy_task::TimePhase {
+        sturdy_task::schema::TimePhase {
             duration: 1.0,
             intervals: 60,
         },
     ]);
-    let task = sturdy_task::resolve(t.clone(), &path).unwrap();
+    let task = sturdy_task::task::resolve(t.clone(), &path).unwrap();
     assert!((task.h(0) - 0.025).abs() < 1e-12 && (task.h(99) - 1.0 / 60.0).abs() < 1e-12);
     let out = solve_task(&task).unwrap();
     assert_eq!(out.status, Status::Optimal);
@@ -317,11 +317,13 @@ fn per_phase_time_steps() {
         "{v:?}"
     );
     // Phases that do not add up are an error naming the field.
-    t.time_steps = Some(vec![sturdy_task::TimePhase {
+    t.time_steps = Some(vec![sturdy_task::schema::TimePhase {
         duration: 2.0,
         intervals: 99,
     }]);
-    let err = sturdy_task::resolve(t, &path).unwrap_err().to_string();
+    let err = sturdy_task::task::resolve(t, &path)
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("time_steps") && err.contains("100 knots"),
         "{err}"
@@ -332,9 +334,9 @@ fn per_phase_time_steps() {
 fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
     let text = std::fs::read_to_string(&path).unwrap();
-    let mut t = sturdy_task::parse_task(&text, &path).unwrap();
-    t.scheme = sturdy_task::Scheme::HermiteSimpson;
-    let task = sturdy_task::resolve(t, &path).unwrap();
+    let mut t = sturdy_task::task::parse_task(&text, &path).unwrap();
+    t.scheme = sturdy_task::schema::Scheme::HermiteSimpson;
+    let task = sturdy_task::task::resolve(t, &path).unwrap();
     let out = solve_task(&task).unwrap();
     assert!(out.converged(), "{:?}", out.status);
     // The verifier checks the midpoints as well: dynamics, Simpson and Hermite defects, and
@@ -362,7 +364,7 @@ fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
 fn parallel_evaluation_gives_the_sequential_values_bit_for_bit() {
     use sturdy_nlp::Problem;
     for name in ["walk_2m_5steps", "biped3d_weight_shift"] {
-        let (mut nlp, _, _) = sturdy_task::build(&task(name)).unwrap();
+        let (mut nlp, _, _) = sturdy_task::pipeline::build(&task(name)).unwrap();
         let (n, m) = (nlp.num_variables(), nlp.num_constraints());
         let mut x = vec![0.0; n];
         nlp.initial_point(&mut x);
@@ -398,9 +400,9 @@ fn leaving_out_the_failing_delta_w_zero_trial_keeps_every_step() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
     let text = std::fs::read_to_string(&path).unwrap();
     let solve = |second_trial_first: bool| {
-        let mut t = sturdy_task::parse_task(&text, &path).unwrap();
+        let mut t = sturdy_task::task::parse_task(&text, &path).unwrap();
         t.solver.delta_w_second_trial_first = second_trial_first;
-        let task = sturdy_task::resolve(t, &path).unwrap();
+        let task = sturdy_task::task::resolve(t, &path).unwrap();
         solve_task(&task).unwrap()
     };
     let (with, without) = (solve(true), solve(false));

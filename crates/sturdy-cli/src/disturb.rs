@@ -5,8 +5,11 @@ use crate::solve::{check_out_folder, default_out};
 use std::path::{Path, PathBuf};
 use sturdy_nlp::Status;
 use sturdy_task::{
-    largest_push, load_task, read_trajectory, reject, solve_task, suf_radii, verify, write_files,
-    Push, PushDuration, Reaction, ResolvedTask, ResultFile, Strategy, Trajectory,
+    disturb::{largest_push, reject, Push, PushDuration, Reaction, Strategy},
+    load_task,
+    metric::suf_radii,
+    results::read_trajectory,
+    solve_task, verify, write_files, ResolvedTask, ResultFile, Trajectory,
 };
 
 /// The arguments of `sturdy disturb`.
@@ -176,7 +179,7 @@ fn find_largest(
     let found =
         largest_push(task, reference, &push, strategy, start, 0.02).map_err(|e| e.to_string())?;
     println!("bisection ({duration:?} push, {strategy:?} re-plan, torques react {reaction:?}):");
-    let describe = |what: &str, f: &sturdy_task::FeasibilityCheck| {
+    let describe = |what: &str, f: &sturdy_task::disturb::FeasibilityCheck| {
         format!(
             "; {what} {} after {} iterations, residual {:.1e}{}",
             f.status,

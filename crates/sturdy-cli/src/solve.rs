@@ -53,8 +53,8 @@ pub fn check(path: &Path, export: Option<&Path>) -> Result<(), String> {
         task.task.duration
     );
     print_schedule(&task);
-    let (nlp, _, setup) = sturdy_task::build(&task).map_err(|e| e.to_string())?;
-    let size = sturdy_task::nlp_size(&nlp);
+    let (nlp, _, setup) = sturdy_task::pipeline::build(&task).map_err(|e| e.to_string())?;
+    let size = sturdy_task::pipeline::nlp_size(&nlp);
     println!(
         "NLP: {} variables, {} constraints, Jacobian {} non-zeros, Hessian {} (built in {:.3} s)",
         size.variables, size.constraints, size.jacobian_nnz, size.hessian_nnz, setup

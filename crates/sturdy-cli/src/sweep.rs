@@ -4,7 +4,7 @@ use crate::solve::{backend, check_out_folder, default_out};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use sturdy_nlp::Status;
-use sturdy_task::{load_task, sweep_weights, write_files};
+use sturdy_task::{load_task, sweep::sweep_weights, write_files};
 
 pub fn run(
     path: &Path,

@@ -1310,3 +1310,65 @@ fn the_default_backend_is_the_method_itself() {
     );
     assert_eq!(direct.x, through.x);
 }
+
+/// Every iterate of every problem, under the default options, the adaptive barrier update and
+/// the inertia-free curvature test, printed exactly (`{:e}` round-trips an f64): two builds
+/// take the same path if and only if their outputs are equal. scripts/compare_iterates.sh
+/// compares a revision with the working tree this way. Run with
+/// `cargo test -p sturdy-nlp --release --test hock_schittkowski -- --ignored --nocapture iterate_trace`.
+#[test]
+#[ignore]
+fn iterate_trace() {
+    let base = Options {
+        print_level: 0,
+        ..Options::default()
+    };
+    let variants = [
+        ("default", base.clone()),
+        (
+            "adaptive",
+            Options {
+                mu_strategy: MuStrategy::Adaptive,
+                ..base.clone()
+            },
+        ),
+        (
+            "inertia-free",
+            Options {
+                neg_curv_test_tol: 1e-11,
+                ..base
+            },
+        ),
+    ];
+    for (variant, options) in &variants {
+        for hs in problems() {
+            let name = hs.name;
+            let mut p = Traced::new(hs);
+            let mut lines = Vec::new();
+            let mut record = |it: &sturdy_nlp::Iterate| {
+                lines.push(format!(
+                    "{variant} {name} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {}",
+                    it.iter,
+                    it.objective,
+                    it.inf_pr,
+                    it.inf_du,
+                    it.mu,
+                    it.step,
+                    it.regularization,
+                    it.alpha_du,
+                    it.alpha_pr,
+                    it.line_search_trials
+                ));
+                true
+            };
+            let sol = sturdy_nlp::solve_with(&mut p, options, None, Some(&mut record));
+            for line in lines {
+                println!("{line}");
+            }
+            println!(
+                "{variant} {name} end {:?} {} {} {} x {:?}",
+                sol.status, sol.iterations, sol.stats.factorizations, sol.restorations, sol.x
+            );
+        }
+    }
+}

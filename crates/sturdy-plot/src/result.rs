@@ -4,7 +4,7 @@
 use crate::line::{line_plot, Error, PALETTE, SIZE};
 use crate::snapshots::snapshots;
 use plotters::prelude::*;
-use sturdy_task::{Named, ResolvedTask, ResultFile};
+use sturdy_task::{results::Named, ResolvedTask, ResultFile};
 
 /// Time intervals in which contact `c` is in stance.
 fn stance_intervals(task: &ResolvedTask, c: usize) -> Vec<(f64, f64)> {

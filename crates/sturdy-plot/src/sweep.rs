@@ -3,7 +3,7 @@
 
 use crate::line::line_plot;
 use crate::result::double_stance;
-use sturdy_task::{ResolvedTask, Sweep};
+use sturdy_task::{sweep::Sweep, ResolvedTask};
 
 /// Renders the sweep's plots: `(file name, SVG bytes)`: suf_per_weight.svg, mean_rho.svg and
 /// pareto.svg.

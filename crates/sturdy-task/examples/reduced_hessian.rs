@@ -7,7 +7,7 @@ use sturdy_nlp::Problem;
 fn main() {
     let path = std::env::args().nth(1).unwrap();
     let task = sturdy_task::load_task(&path).unwrap();
-    let (mut nlp, _, _) = sturdy_task::build(&task).unwrap();
+    let (mut nlp, _, _) = sturdy_task::pipeline::build(&task).unwrap();
     let mut opts = task.task.solver.clone();
     opts.print_level = 0;
     let sol = sturdy_nlp::solve(&mut nlp, &opts);

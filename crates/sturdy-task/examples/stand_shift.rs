@@ -5,7 +5,10 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use sturdy_task::{solve_task, verify, Condition, Conditions, Costs, Guess, Pose, TaskBuilder};
+use sturdy_task::{
+    schema::{Condition, Conditions, Costs, Guess, Pose},
+    solve_task, verify, TaskBuilder,
+};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pose = |x: f64| Pose {

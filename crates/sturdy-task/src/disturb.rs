@@ -4,12 +4,12 @@
 //! a direction that the re-plan still handles, by bisection (Table I).
 
 use crate::error::TaskError;
-use crate::guess::{RobustKnots, Trajectory};
-use crate::resolve::{MaximisePush, Replan, ResolvedCondition, ResolvedTask};
-use crate::schema::{Condition, Robustness};
-use crate::solve::{
+use crate::pipeline::{
     extract, robustness_metric, solve_nlp, solve_stage, warm_options, Outcome, StageReport,
 };
+use crate::schema::{Condition, Robustness};
+use crate::task::{MaximisePush, Replan, ResolvedCondition, ResolvedTask};
+use crate::trajectory::{RobustKnots, Trajectory};
 use serde::{Deserialize, Serialize};
 use sturdy_nlp::Status;
 
@@ -367,7 +367,7 @@ pub struct PushNlp {
     /// The last iterate's constraint violation.
     pub constraint_violation: f64,
     /// The re-plan at the last iterate, as a re-plan of a push of `magnitude` N (its task and
-    /// trajectory: for [`crate::verify`] and for writing results).
+    /// trajectory: for [`crate::verify()`] and for writing results).
     #[serde(skip)]
     pub replan: Option<(ResolvedTask, Trajectory)>,
 }

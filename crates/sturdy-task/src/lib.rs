@@ -1,12 +1,21 @@
 //! # sturdy-task
 //!
-//! Task files (RON) in, verified trajectories out. [`load_task`] reads and validates a task
-//! (every name checked against the robot, with the closest valid names on a typo) into a
-//! [`ResolvedTask`]; [`solve_task`] transcribes it (Eq 9 of the thesis: implicit inverse
-//! dynamics, constant acceleration over each interval by default, stabilised contact rows) and
-//! solves it; [`ResultFile`] holds what is
-//! written to result.json and trajectory.csv; [`verify`] checks a trajectory with the f64
-//! dynamics, independently of the traced path.
+//! Task files (RON) in, verified trajectories out. The modules follow the way of a task:
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`schema`] | the task file's types, one per RON section (docs/tasks.md describes every field) |
+//! | [`task`] | reading a task ([`load_task`]), building one in code ([`TaskBuilder`]), the [`ResolvedTask`] |
+//! | [`formulation`] | the NLP as a list of components: dynamics, collocation, contacts, bounds, costs, robustness rows |
+//! | [`metric`] | the robustness metric (the SUF radius ρ by default) and its exact evaluation |
+//! | [`pipeline`] | solving a task: the nominal, metric and robust stages ([`solve_task`]) |
+//! | [`disturb`] | pushes: re-plans after a push (Eq 37), the largest rejected push |
+//! | [`sweep`] | the weight sweep of the robustness term (Fig 3) |
+//! | [`trajectory`] | the [`Trajectory`] (q, v, a, u, λ per knot) and the initial guess |
+//! | [`results`] | result.json and trajectory.csv |
+//! | [`mod@verify`] | the independent f64 check of a trajectory ([`verify()`]) |
+//!
+//! The names used in nearly every program are re-exported here.
 //!
 //! ```no_run
 //! let task = sturdy_task::load_task("tasks/stand_shift.ron").unwrap();
@@ -21,46 +30,22 @@
 // Index loops over knots and contacts read like the formulas.
 #![allow(clippy::needless_range_loop)]
 
-mod builder;
-mod disturb;
-mod error;
-mod formulation;
-mod guess;
-mod metric;
-mod resolve;
-mod results;
-mod schema;
-mod solve;
-mod sweep;
+pub mod disturb;
+pub mod error;
+pub mod formulation;
+pub mod metric;
+pub mod pipeline;
+pub mod results;
+pub mod schema;
+pub mod sweep;
+pub mod task;
+pub mod trajectory;
+pub mod verify;
 
-mod verify;
-
-pub use builder::TaskBuilder;
-pub use disturb::{
-    feasibility_replan, largest_push, largest_push_nlp, reject, replan_task, BisectionStep,
-    FeasibilityCheck, LargestPush, Push, PushDuration, PushNlp, Reaction, Rejection, Replanned,
-    Strategy, VERIFIED_TOLERANCE,
-};
-pub use error::{closest, TaskError};
-pub use formulation::{
-    time_weights, Blocks, BoundaryConditions, Build, Collocation, Component, Components, Contacts,
-    Dynamics, Effort, FirstKnot, Formulation, PointBlocks, PointBounds, PushMagnitude, Quantity,
-    Rate, RobustBlocks, Solved, SufRobustness, Tracking,
-};
-pub use guess::{initial_guess, RobustKnots, Trajectory};
-pub use metric::{suf_problem, suf_radii, Evaluation, Metric, RobustnessMetric, SufRadius};
-pub use resolve::{
-    load_task, parse_task, resolve, resolve_model, MaximisePush, Replan, ResolvedCondition,
-    ResolvedTask,
-};
-pub use results::{
-    read_trajectory, write_files, CheckReport, Columns, Named, ResolvedBounds, ResultFile,
-    RobotInfo, RobustnessColumns,
-};
-pub use schema::*;
-pub use solve::{
-    build, extract, metric_stage, nlp_size, robustness_metric, solve_nominal, solve_robust_from,
-    solve_task, NlpSize, Outcome, StageReport,
-};
-pub use sweep::{effort, sweep_weights, Sweep, SweepPoint};
-pub use verify::{roughness, verify, CheckFailure, Limits, Verification, LIMITS, ROUGHNESS_LIMIT};
+pub use error::TaskError;
+pub use pipeline::{solve_task, Outcome};
+pub use results::{write_files, ResultFile};
+pub use schema::Task;
+pub use task::{load_task, ResolvedTask, TaskBuilder};
+pub use trajectory::Trajectory;
+pub use verify::{verify, Verification};

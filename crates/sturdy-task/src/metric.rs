@@ -12,7 +12,10 @@
 //! use std::sync::Arc;
 //! use sturdy_ad::Var;
 //! use sturdy_spatial::Real;
-//! use sturdy_task::{Build, Component, Evaluation, ResolvedTask, Robustness, RobustnessMetric};
+//! use sturdy_task::formulation::{Build, Component};
+//! use sturdy_task::metric::{Evaluation, RobustnessMetric};
+//! use sturdy_task::schema::Robustness;
+//! use sturdy_task::ResolvedTask;
 //! use sturdy_transcription::Term;
 //!
 //! /// The base height above 0.9 m.
@@ -69,9 +72,9 @@
 
 use crate::error::TaskError;
 use crate::formulation::{Component, SufRobustness};
-use crate::guess::{RobustKnots, Trajectory};
-use crate::resolve::ResolvedTask;
 use crate::schema::Robustness;
+use crate::task::ResolvedTask;
+use crate::trajectory::{RobustKnots, Trajectory};
 use std::sync::Arc;
 use sturdy_robust::{suf_radius, KnotRobustness, KnotState, SufProblem};
 

@@ -2,11 +2,11 @@
 //! trajectory.csv, written atomically.
 
 use crate::error::TaskError;
-use crate::guess::Trajectory;
 use crate::metric::RobustnessMetric;
-use crate::resolve::ResolvedTask;
+use crate::pipeline::{Outcome, StageReport};
 use crate::schema::Task;
-use crate::solve::{Outcome, StageReport};
+use crate::task::ResolvedTask;
+use crate::trajectory::Trajectory;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
@@ -99,7 +99,7 @@ pub struct Columns {
     pub u: Named<Vec<f64>>,
     /// Contact forces, `<contact>.<axis>`.
     pub lambda: Named<Vec<f64>>,
-    /// The components' result columns ([`crate::Component::columns`]), where they have any.
+    /// The components' result columns ([`crate::formulation::Component::columns`]), where they have any.
     #[serde(default, skip_serializing_if = "Named::is_empty")]
     pub components: Named<Vec<f64>>,
 }
@@ -122,8 +122,8 @@ pub struct ResultFile {
     /// Final status: the last stage's, or `CheckFailed` where the solver converged to a
     /// trajectory that fails the independent check ([`ResultFile::check`] says which item).
     pub status: String,
-    /// The independent f64 check of the trajectory ([`crate::verify`]) against
-    /// [`crate::LIMITS`] (re-plans: without the roughness, a push at one knot is a spike).
+    /// The independent f64 check of the trajectory ([`crate::verify()`]) against
+    /// [`crate::verify::LIMITS`] (re-plans: without the roughness, a push at one knot is a spike).
     #[serde(default)]
     pub check: CheckReport,
     /// Per solver stage.
@@ -144,16 +144,18 @@ pub struct CheckReport {
     /// Every item.
     pub items: crate::Verification,
     /// The items beyond their limits (empty: passed).
-    pub failed: Vec<crate::CheckFailure>,
+    pub failed: Vec<crate::verify::CheckFailure>,
 }
 
 impl CheckReport {
-    /// Checks `tr` for `task` ([`crate::LIMITS`]; without the roughness for a re-plan).
+    /// Checks `tr` for `task` ([`crate::verify::LIMITS`]; without the roughness for a re-plan).
     pub fn new(task: &ResolvedTask, tr: &Trajectory) -> Self {
         let items = crate::verify(task, tr);
-        let limits = crate::Limits {
-            roughness: crate::LIMITS.roughness.filter(|_| task.replan.is_none()),
-            ..crate::LIMITS
+        let limits = crate::verify::Limits {
+            roughness: crate::verify::LIMITS
+                .roughness
+                .filter(|_| task.replan.is_none()),
+            ..crate::verify::LIMITS
         };
         let failed = items.failures(&limits);
         CheckReport { items, failed }
@@ -182,10 +184,10 @@ pub struct RobustnessColumns {
     /// The slack `s` of the robust NLP (N).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slack: Option<Vec<f64>>,
-    /// The robustness measure ([`crate::RobustnessMetric::name`]; `suf`, the SUF radius).
+    /// The robustness measure ([`crate::metric::RobustnessMetric::name`]; `suf`, the SUF radius).
     #[serde(default = "suf_name")]
     pub metric: String,
-    /// What it measures, with the unit ([`crate::RobustnessMetric::label`]).
+    /// What it measures, with the unit ([`crate::metric::RobustnessMetric::label`]).
     #[serde(default = "suf_label")]
     pub label: String,
     /// The exact measure at the trajectory per knot: for the SUF radius the SUF magnitude

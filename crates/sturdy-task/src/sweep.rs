@@ -2,12 +2,12 @@
 //! non-robust solve and its metric, the robust solves in parallel.
 
 use crate::error::TaskError;
-use crate::guess::Trajectory;
-use crate::resolve::ResolvedTask;
-use crate::schema::Robustness;
-use crate::solve::{
+use crate::pipeline::{
     metric_stage, robustness_metric, solve_nominal, solve_robust_from, StageReport,
 };
+use crate::schema::Robustness;
+use crate::task::ResolvedTask;
+use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -25,7 +25,7 @@ pub struct SweepPoint {
     pub mean_rho: f64,
     /// The effort of the point's trajectory ([`effort`]): the other axis of the trade-off.
     pub effort: f64,
-    /// Whether the point's trajectory passes the independent check ([`crate::LIMITS`]).
+    /// Whether the point's trajectory passes the independent check ([`crate::verify::LIMITS`]).
     pub passed: bool,
     /// The exact `ρ` per knot (N).
     pub rho: Vec<f64>,
@@ -39,7 +39,7 @@ pub struct Sweep {
     /// Knot times (s).
     pub t: Vec<f64>,
     /// What the task's robustness measure measures, with the unit
-    /// ([`crate::RobustnessMetric::label`]): `ρ` below is its value.
+    /// ([`crate::metric::RobustnessMetric::label`]): `ρ` below is its value.
     pub label: String,
     /// Per weight, in the order given.
     pub points: Vec<SweepPoint>,
@@ -137,7 +137,7 @@ pub fn effort(task: &ResolvedTask, trajectory: &Trajectory) -> f64 {
 /// Whether the trajectory passes the check of `sturdy solve`.
 fn passes(task: &ResolvedTask, trajectory: &Trajectory) -> bool {
     crate::verify(task, trajectory)
-        .failures(&crate::LIMITS)
+        .failures(&crate::verify::LIMITS)
         .is_empty()
 }
 
@@ -150,7 +150,7 @@ mod tests {
         let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../tasks/walk_2m_5steps.ron");
         let task = crate::load_task(&path).unwrap();
-        let mut tr = crate::initial_guess(&task).unwrap();
+        let mut tr = crate::trajectory::initial_guess(&task).unwrap();
         for u in &mut tr.u {
             for (x, l) in u.iter_mut().zip(&task.u_limit) {
                 *x = -l;

@@ -1,9 +1,9 @@
 //! An independent check of a trajectory with the f64 dynamics: RNEA, frame placements and
 //! frame Jacobians, not the traced residual that the NLP used.
 
-use crate::guess::Trajectory;
-use crate::resolve::ResolvedTask;
 use crate::schema::{Condition, Scheme};
+use crate::task::ResolvedTask;
+use crate::trajectory::Trajectory;
 use serde::{Deserialize, Serialize};
 use sturdy_dynamics::{
     com_jacobian, forward_kinematics, frame_jacobian, frame_placement, rnea, Data,
@@ -50,7 +50,7 @@ pub struct Verification {
     /// within the stretches where no contact switches, relative to the signal's range over the
     /// trajectory.
     pub roughness: f64,
-    /// [`crate::ContactRows::Stabilized`]: the largest component of the q defects'
+    /// [`crate::schema::ContactRows::Stabilized`]: the largest component of the q defects'
     /// corrections `Gᵀμ` (m or rad; 0 for the exact trajectory, of the order of the scheme's
     /// error otherwise). Reported, not a check.
     pub stabilisation: f64,
@@ -373,7 +373,7 @@ fn clearance_shortfall(task: &ResolvedTask, positions: &[Vec<Vec3<f64>>]) -> f64
     worst
 }
 
-/// [`crate::ContactRows::Stabilized`]: the q defects' corrections `Σ_j G_j(q_{k+1})ᵀ μ_j` per
+/// [`crate::schema::ContactRows::Stabilized`]: the q defects' corrections `Σ_j G_j(q_{k+1})ᵀ μ_j` per
 /// interval, with `G_j` the frame Jacobians' rows of the held components' points (zero rows
 /// for intervals without a correction, or a trajectory without `μ`).
 fn stabilising_corrections(

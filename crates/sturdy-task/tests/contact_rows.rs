@@ -9,8 +9,8 @@
 /// (trapezoidal), edited.
 fn standing(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTask {
     stabilized(|t| {
-        t.contact_rows = Some(sturdy_task::ContactRows::Position);
-        t.scheme = sturdy_task::Scheme::Trapezoidal;
+        t.contact_rows = Some(sturdy_task::schema::ContactRows::Position);
+        t.scheme = sturdy_task::schema::Scheme::Trapezoidal;
         edit(t);
     })
 }
@@ -20,14 +20,14 @@ fn stabilized(edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task::ResolvedTas
     let path =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
     let text = std::fs::read_to_string(&path).unwrap();
-    let mut task = sturdy_task::parse_task(&text, &path).unwrap();
+    let mut task = sturdy_task::task::parse_task(&text, &path).unwrap();
     edit(&mut task);
-    sturdy_task::resolve(task, &path).unwrap()
+    sturdy_task::task::resolve(task, &path).unwrap()
 }
 
 /// Knots at which each named term is stated.
 fn knots(task: &sturdy_task::ResolvedTask, term: &str) -> usize {
-    let (nlp, _, _) = sturdy_task::build(task).unwrap();
+    let (nlp, _, _) = sturdy_task::pipeline::build(task).unwrap();
     nlp.term_stats()
         .iter()
         .filter(|t| t.name == term)
@@ -56,7 +56,7 @@ fn the_final_position_rows_are_left_out_only_where_the_rest_implies_them() {
     // Not at rest at one of the ends, or another scheme: the implication fails, all rows stay.
     let moving = standing(|t| t.final_.at_rest = false);
     let started = standing(|t| t.initial.at_rest = false);
-    let second_order = standing(|t| t.scheme = sturdy_task::Scheme::SecondOrderTrapezoidal);
+    let second_order = standing(|t| t.scheme = sturdy_task::schema::Scheme::SecondOrderTrapezoidal);
     for task in [&moving, &started, &second_order] {
         for term in heights {
             assert_eq!(knots(task, term), n, "{term}");
@@ -73,16 +73,20 @@ fn the_final_position_rows_are_left_out_only_where_the_rest_implies_them() {
 #[test]
 fn a_replan_keeps_the_final_position_rows() {
     let stand = standing(|_| {});
-    let reference = sturdy_task::initial_guess(&stand).unwrap();
-    let push = sturdy_task::Push {
+    let reference = sturdy_task::trajectory::initial_guess(&stand).unwrap();
+    let push = sturdy_task::disturb::Push {
         knot: 25,
         force: vec![-500.0, 40.0],
-        duration: sturdy_task::PushDuration::Knot,
+        duration: sturdy_task::disturb::PushDuration::Knot,
         reaction: Default::default(),
     };
-    let replan =
-        sturdy_task::replan_task(&stand, &reference, &push, sturdy_task::Strategy::NonRobust)
-            .unwrap();
+    let replan = sturdy_task::disturb::replan_task(
+        &stand,
+        &reference,
+        &push,
+        sturdy_task::disturb::Strategy::NonRobust,
+    )
+    .unwrap();
     let n = replan.times.len();
     assert_eq!(n, 26);
     for term in ["l_heel.height", "r_heel.height"] {
@@ -115,7 +119,7 @@ fn the_stabilized_rows_keep_every_position_row_and_hold_the_velocities() {
     for term in ["l_heel.hold_x", "r_heel.hold_x"] {
         assert_eq!(knots(&stand, term), n - 1, "{term}");
     }
-    let (nlp, blocks, _) = sturdy_task::build(&stand).unwrap();
+    let (nlp, blocks, _) = sturdy_task::pipeline::build(&stand).unwrap();
     let velocity: usize = nlp
         .term_stats()
         .iter()

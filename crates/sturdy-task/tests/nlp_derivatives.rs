@@ -22,13 +22,13 @@ fn small_task(file: &str, edit: impl Fn(&mut sturdy_task::Task)) -> sturdy_task:
         .join("../../tasks")
         .join(file);
     let text = std::fs::read_to_string(&path).unwrap();
-    let mut task = sturdy_task::parse_task(&text, &path).unwrap();
+    let mut task = sturdy_task::task::parse_task(&text, &path).unwrap();
     task.knots = 11;
     edit(&mut task);
-    sturdy_task::resolve(task, &path).unwrap()
+    sturdy_task::task::resolve(task, &path).unwrap()
 }
 
-fn variant(dynamics: sturdy_task::DynamicsForm, scheme: sturdy_task::Scheme) {
+fn variant(dynamics: sturdy_task::schema::DynamicsForm, scheme: sturdy_task::schema::Scheme) {
     check(small_task("stand_shift.ron", |t| {
         t.dynamics = dynamics;
         t.scheme = scheme;
@@ -38,24 +38,24 @@ fn variant(dynamics: sturdy_task::DynamicsForm, scheme: sturdy_task::Scheme) {
 #[test]
 fn forward_dynamics_derivatives_match_finite_differences() {
     variant(
-        sturdy_task::DynamicsForm::Forward,
-        sturdy_task::Scheme::Trapezoidal,
+        sturdy_task::schema::DynamicsForm::Forward,
+        sturdy_task::schema::Scheme::Trapezoidal,
     );
 }
 
 #[test]
 fn hermite_simpson_derivatives_match_finite_differences() {
     variant(
-        sturdy_task::DynamicsForm::Inverse,
-        sturdy_task::Scheme::HermiteSimpson,
+        sturdy_task::schema::DynamicsForm::Inverse,
+        sturdy_task::schema::Scheme::HermiteSimpson,
     );
 }
 
 #[test]
 fn second_order_scheme_derivatives_match_finite_differences() {
     variant(
-        sturdy_task::DynamicsForm::Inverse,
-        sturdy_task::Scheme::SecondOrderTrapezoidal,
+        sturdy_task::schema::DynamicsForm::Inverse,
+        sturdy_task::schema::Scheme::SecondOrderTrapezoidal,
     );
 }
 
@@ -70,11 +70,11 @@ fn robustness_term_derivatives_match_finite_differences() {
 /// The 11-knot standing task as a re-plan with the push `push(k)` per knot.
 fn pushed(
     push: impl Fn(usize) -> Vec<f64>,
-    maximise: Option<sturdy_task::MaximisePush>,
+    maximise: Option<sturdy_task::task::MaximisePush>,
 ) -> sturdy_task::ResolvedTask {
     let mut resolved = small_task("stand_shift.ron", |_| {});
     let (nu, nv) = (resolved.u_limit.len(), resolved.model.nv);
-    resolved.replan = Some(sturdy_task::Replan {
+    resolved.replan = Some(sturdy_task::task::Replan {
         push: (0..11).map(push).collect(),
         first_torques: Some(vec![0.0; nu]),
         first_velocities: vec![0.0; nv],
@@ -92,7 +92,7 @@ fn pushed_dynamics_derivatives_match_finite_differences() {
 /// The same with the push's magnitude a variable (the largest push as one NLP).
 #[test]
 fn pushed_dynamics_with_a_variable_magnitude_match_finite_differences() {
-    let maximise = sturdy_task::MaximisePush {
+    let maximise = sturdy_task::task::MaximisePush {
         weight: 10.0,
         start: 30.0,
     };
@@ -103,7 +103,7 @@ fn pushed_dynamics_with_a_variable_magnitude_match_finite_differences() {
 }
 
 fn check(task: sturdy_task::ResolvedTask) {
-    let (mut nlp, _, _) = sturdy_task::build(&task).unwrap();
+    let (mut nlp, _, _) = sturdy_task::pipeline::build(&task).unwrap();
     let (n, m) = (nlp.num_variables(), nlp.num_constraints());
     let mut x = vec![0.0; n];
     nlp.initial_point(&mut x);

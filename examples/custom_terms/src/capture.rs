@@ -5,8 +5,10 @@ use sturdy_contact::contact_positions;
 use sturdy_dynamics::{center_of_mass, center_of_mass_velocity, Data};
 use sturdy_spatial::Real;
 use sturdy_task::{
-    Build, Component, Evaluation, ResolvedTask, Robustness, RobustnessMetric, Solved, TaskError,
-    Trajectory,
+    formulation::{Build, Component, Solved},
+    metric::{Evaluation, RobustnessMetric},
+    schema::Robustness,
+    ResolvedTask, TaskError, Trajectory,
 };
 use sturdy_transcription::Term;
 

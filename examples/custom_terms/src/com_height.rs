@@ -3,7 +3,10 @@
 use sturdy_ad::Var;
 use sturdy_dynamics::{center_of_mass, Data};
 use sturdy_spatial::Real;
-use sturdy_task::{Build, Component, ResolvedTask, Solved};
+use sturdy_task::{
+    formulation::{Build, Component, Solved},
+    ResolvedTask,
+};
 use sturdy_transcription::Term;
 
 /// `w (c_z(q) − target)²` at every knot, averaged over time with the collocation's weights as

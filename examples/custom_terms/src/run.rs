@@ -4,8 +4,11 @@
 use crate::{com_heights, CaptureMargin, ComHeight};
 use std::path::{Path, PathBuf};
 use sturdy_task::{
-    initial_guess, load_task, reject, solve_task, sweep_weights, write_files, Outcome, Push,
-    PushDuration, Replanned, ResolvedTask, ResultFile, Strategy, Sweep,
+    disturb::{reject, Push, PushDuration, Replanned, Strategy},
+    load_task, solve_task,
+    sweep::{sweep_weights, Sweep},
+    trajectory::initial_guess,
+    write_files, Outcome, ResolvedTask, ResultFile,
 };
 
 /// The CoM height aimed at: this far below the starting pose's (m).

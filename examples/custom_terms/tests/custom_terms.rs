@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use sturdy_task::{
-    Build, Component, Outcome, Push, PushDuration, ResolvedTask, Solved, Strategy, Trajectory,
+    disturb::{Push, PushDuration, Strategy},
+    formulation::{Build, Component, Solved},
+    Outcome, ResolvedTask, Trajectory,
 };
 
 fn task_file() -> PathBuf {
@@ -95,7 +97,7 @@ fn the_com_cost_reaches_every_stage_replan_and_result_file() {
     std::fs::create_dir_all(&dir).unwrap();
     let json = dir.join("result.json");
     std::fs::write(&json, serde_json::to_string(&file).unwrap()).unwrap();
-    let back = sturdy_task::read_trajectory(&json, &task).unwrap();
+    let back = sturdy_task::results::read_trajectory(&json, &task).unwrap();
     assert_eq!(back.columns, outcome.trajectory.columns);
     std::fs::remove_dir_all(&dir).unwrap();
 
@@ -109,7 +111,8 @@ fn the_com_cost_reaches_every_stage_replan_and_result_file() {
         reaction: Default::default(),
     };
     let replan =
-        sturdy_task::reject(&task, &reference.trajectory, &push, Strategy::Robust).unwrap();
+        sturdy_task::disturb::reject(&task, &reference.trajectory, &push, Strategy::Robust)
+            .unwrap();
     assert!(
         replan.rejection.rejected(),
         "{:?}",

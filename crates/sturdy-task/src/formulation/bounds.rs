@@ -3,7 +3,7 @@
 //! when both their knots are.
 
 use super::{Build, Component, PointBlocks};
-use crate::resolve::ResolvedTask;
+use crate::task::ResolvedTask;
 use sturdy_transcription::Transcription;
 
 /// The point bounds.

@@ -1,12 +1,12 @@
 //! The collocation defects (Eq 5 and its variants) between consecutive knots: constant
 //! acceleration (the default), trapezoidal, second-order trapezoidal, or Hermite-Simpson with
-//! its interval midpoints; under [`crate::ContactRows::Stabilized`] the q defect of a stance
+//! its interval midpoints; under [`crate::schema::ContactRows::Stabilized`] the q defect of a stance
 //! interval carries the stabilising correction `μ`.
 
 use super::selection::component_points;
 use super::{intervals, zeros, Build, Component, PointBlocks};
-use crate::resolve::ResolvedTask;
 use crate::schema::Scheme;
+use crate::task::ResolvedTask;
 use sturdy_ad::Var;
 use sturdy_dynamics::Data;
 use sturdy_spatial::Real;

@@ -1,13 +1,13 @@
 //! The contact rows (Eq 7, 8): stance points at height 0 (7a) and held in place (the position
 //! form of 7b), swing points above the clearance (7c), the friction cone on every loaded
 //! contact (8), the held components' accelerations at each stance phase's first knot, the
-//! stance velocities under [`crate::ContactRows::Stabilized`], and their Hermite-Simpson
+//! stance velocities under [`crate::schema::ContactRows::Stabilized`], and their Hermite-Simpson
 //! midpoint counterparts.
 
 use super::selection::{axes_label, component_points, ContactSelection};
 use super::{zeros, Build, Component, PointBlocks};
-use crate::resolve::ResolvedTask;
 use crate::schema::{ContactRows, Scheme};
+use crate::task::ResolvedTask;
 use sturdy_ad::Var;
 use sturdy_contact::{contact_positions, friction_cone};
 use sturdy_dynamics::Data;
@@ -32,7 +32,7 @@ impl Component for Contacts {
 
 /// The contact rows of [`select_contact_rows`]: heights in stance, heights above the swing
 /// clearance in swing, holds, friction cones, the held components' accelerations at the first
-/// knot of each stance phase, and, [`crate::ContactRows::Stabilized`], zero stance velocities.
+/// knot of each stance phase, and, [`crate::schema::ContactRows::Stabilized`], zero stance velocities.
 fn contact_terms(
     tr: &mut Transcription,
     task: &ResolvedTask,
@@ -148,7 +148,7 @@ fn contact_terms(
     }
 }
 
-/// [`crate::ContactRows::Stabilized`]: the stance points' velocity components of
+/// [`crate::schema::ContactRows::Stabilized`]: the stance points' velocity components of
 /// [`select_contact_rows`] are zero at every stance knot whose velocities are free (not at a
 /// knot at rest, where `v = 0` implies them: kept, the rows would be empty).
 fn stance_velocity_terms(

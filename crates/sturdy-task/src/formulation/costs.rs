@@ -4,7 +4,7 @@
 //! the torques and forces from knot to knot.
 
 use super::{intervals, Build, Component, PointBlocks};
-use crate::resolve::ResolvedTask;
+use crate::task::ResolvedTask;
 use sturdy_ad::Var;
 use sturdy_spatial::Real;
 use sturdy_transcription::{Block, Layout, Term};
@@ -94,7 +94,7 @@ impl Component for Effort {
     }
 }
 
-/// The task's tracking costs `w (q_j − target)²` ([`crate::Costs::track`]).
+/// The task's tracking costs `w (q_j − target)²` ([`crate::schema::Costs::track`]).
 pub struct Tracking;
 
 impl Component for Tracking {
@@ -148,7 +148,7 @@ fn running_points(b: &Build) -> Vec<(PointBlocks, &'static str, Vec<usize>, Vec<
 }
 
 /// The change of the torques or the contact forces from knot to knot
-/// ([`crate::Costs::torque_rate`], [`crate::Costs::force_rate`]), `w Σ ((x_{k+1} − x_k) /
+/// ([`crate::schema::Costs::torque_rate`], [`crate::schema::Costs::force_rate`]), `w Σ ((x_{k+1} − x_k) /
 /// scale)²` weighted by `h_k / T`; a force counts over the intervals its contact is in stance
 /// at both knots.
 pub struct Rate {

@@ -3,8 +3,8 @@
 //! form `a = ABA(q, v, u, λ)`; a re-plan's push on the CoM enters as `J_comᵀ κ` (Eq 37h).
 
 use super::{intervals, zeros, Build, Component, PointBlocks};
-use crate::resolve::ResolvedTask;
 use crate::schema::DynamicsForm;
+use crate::task::ResolvedTask;
 use sturdy_ad::Var;
 use sturdy_contact::{contact_dynamics_residual, contact_forward_dynamics};
 use sturdy_dynamics::Data;

@@ -13,7 +13,7 @@
 //! re-plan, and their [`Component::columns`] every result file.
 //!
 //! ```
-//! use sturdy_task::{Build, Component, Formulation};
+//! use sturdy_task::formulation::{Build, Component, Formulation};
 //! use sturdy_ad::Var;
 //! use sturdy_spatial::Real;
 //! use sturdy_transcription::Term;
@@ -41,7 +41,7 @@
 //! let mut task = sturdy_task::load_task("../../tasks/stand_shift.ron").unwrap();
 //! // Part of every NLP made from the task from here on (solve, pipeline stages, re-plans).
 //! task.add_component(BaseHeight(1.0));
-//! let guess = sturdy_task::initial_guess(&task).unwrap();
+//! let guess = sturdy_task::trajectory::initial_guess(&task).unwrap();
 //! let (tr, _blocks) = Formulation::standard(&task).build(&task, &guess);
 //! let nlp = tr.build();
 //! let term = nlp.term_stats().iter().find(|t| t.name == "cost.base_height").unwrap();
@@ -68,9 +68,9 @@ pub use replan::{FirstKnot, PushMagnitude};
 pub use robustness::SufRobustness;
 pub(crate) use selection::correction_components;
 
-use crate::guess::Trajectory;
-use crate::resolve::ResolvedTask;
 use crate::schema::Scheme;
+use crate::task::ResolvedTask;
+use crate::trajectory::Trajectory;
 use selection::ContactSelection;
 use std::sync::Arc;
 use sturdy_transcription::{Block, Layout, TermId, Transcription};
@@ -85,9 +85,9 @@ pub struct Blocks {
     pub mid: Option<PointBlocks>,
     /// The robustness term's blocks (Eq 28), where the task has one.
     pub robust: Option<RobustBlocks>,
-    /// A re-plan's push magnitude `α` (N), where it is maximised ([`crate::MaximisePush`]).
+    /// A re-plan's push magnitude `α` (N), where it is maximised ([`crate::task::MaximisePush`]).
     pub push_magnitude: Option<Block>,
-    /// [`crate::ContactRows::Stabilized`]: the correction `μ` of each stance interval's q defect,
+    /// [`crate::schema::ContactRows::Stabilized`]: the correction `μ` of each stance interval's q defect,
     /// stored at the interval's first knot (unused entries fixed to 0).
     pub correction: Option<Block>,
 }

@@ -2,7 +2,7 @@
 //! maximise), and the first knot's state and torques kept from the reference (Eq 37g).
 
 use super::{intervals, zeros, Build, Component};
-use crate::resolve::MaximisePush;
+use crate::task::MaximisePush;
 use sturdy_transcription::{hold_difference, Term};
 
 /// The push magnitude `α >= 0` (N), one value for the whole re-plan (held constant from knot
@@ -57,7 +57,7 @@ impl Component for PushMagnitude {
 
 /// Eq 37g: a re-plan starts from the reference's state at the instant of disturbance, and
 /// cannot change the first knot's torques, unless they react at once
-/// ([`crate::Reaction::AtPush`]: then `first_torques` is `None`).
+/// ([`crate::disturb::Reaction::AtPush`]: then `first_torques` is `None`).
 pub struct FirstKnot;
 
 impl Component for FirstKnot {

@@ -3,7 +3,7 @@
 //! 30) and `−w_ρ ρ` in the objective (Eq 31).
 
 use super::{Build, Component, PointBlocks, RobustBlocks};
-use crate::resolve::ResolvedTask;
+use crate::task::ResolvedTask;
 use sturdy_ad::Var;
 use sturdy_dynamics::Data;
 use sturdy_spatial::Real;
@@ -238,7 +238,7 @@ fn friction_rows(
 
 /// The knots that get the robustness rows: those where the stance points can balance a push of
 /// every direction ([`sturdy_robust::resists_every_direction`], judged at the guess).
-fn robust_active_knots(task: &ResolvedTask, guess: &crate::guess::Trajectory) -> Vec<usize> {
+fn robust_active_knots(task: &ResolvedTask, guess: &crate::trajectory::Trajectory) -> Vec<usize> {
     let nc = task.contacts.len();
     let problem = crate::metric::suf_problem(task);
     (0..task.times.len())

@@ -2,8 +2,8 @@
 //! stance points without redundant rows, the stance velocities of the stabilised rows, and the
 //! final rows that the others imply.
 
-use crate::resolve::ResolvedTask;
 use crate::schema::{Condition, ContactRows, Scheme};
+use crate::task::ResolvedTask;
 use sturdy_dynamics::Data;
 
 /// Which contact rows [`contact_terms`] imposes: the knots where each point's height is

@@ -2,10 +2,10 @@
 
 use crate::error::TaskError;
 use crate::formulation::{Blocks, Formulation, Solved};
-use crate::guess::{initial_guess, Trajectory};
 use crate::metric::Evaluation;
-use crate::resolve::ResolvedTask;
 use crate::schema::Pipeline;
+use crate::task::ResolvedTask;
+use crate::trajectory::{initial_guess, Trajectory};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use sturdy_nlp::{solve_with_backend, Solution, Status};
@@ -111,7 +111,7 @@ pub fn extract(nlp: &TrajectoryNlp, blocks: &Blocks, x: &[f64], task: &ResolvedT
             columns: Vec::new(),
         })
     });
-    let robust = blocks.robust.map(|rb| crate::guess::RobustKnots {
+    let robust = blocks.robust.map(|rb| crate::trajectory::RobustKnots {
         kbar: get(Some(rb.kbar), n),
         rho: get(Some(rb.rho), n).iter().map(|r| r[0]).collect(),
         slack: get(Some(rb.slack), n).iter().map(|r| r[0]).collect(),
@@ -290,7 +290,7 @@ pub fn metric_stage(
 /// Stage 3: the robust solve (Eq 31 for the SUF radius) from a trajectory and its measure,
 /// which start the measure's variables ([`RobustnessMetric::warm_start`]).
 ///
-/// [`RobustnessMetric::warm_start`]: crate::RobustnessMetric::warm_start
+/// [`RobustnessMetric::warm_start`]: crate::metric::RobustnessMetric::warm_start
 pub fn solve_robust_from(
     task: &ResolvedTask,
     spec: &crate::schema::Robustness,

@@ -2,7 +2,8 @@
 //! takes the robot as a URDF file or as a [`Model`] already in memory.
 //!
 //! ```
-//! use sturdy_task::{Condition, Conditions, TaskBuilder};
+//! use sturdy_task::schema::{Condition, Conditions};
+//! use sturdy_task::TaskBuilder;
 //!
 //! let model = sturdy_model::load_urdf_file(
 //!     "../../robots/planar_biped.urdf",
@@ -26,8 +27,8 @@
 //! ```
 
 use crate::error::TaskError;
-use crate::resolve::{fnv1a, resolve, resolve_model, ResolvedTask};
 use crate::schema::*;
+use crate::task::{fnv1a, resolve, resolve_model, ResolvedTask};
 use std::path::{Path, PathBuf};
 use sturdy_model::Model;
 

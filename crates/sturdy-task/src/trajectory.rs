@@ -1,8 +1,8 @@
 //! Trajectories (one row of q, v, a, u, λ per knot) and the initial guess of a task.
 
 use crate::error::TaskError;
-use crate::resolve::ResolvedTask;
 use crate::schema::Guess;
+use crate::task::ResolvedTask;
 
 /// A trajectory at the knots.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,10 +24,10 @@ pub struct Trajectory {
     pub midpoints: Option<Box<Trajectory>>,
     /// The robustness term's variables, where the task has one.
     pub robust: Option<RobustKnots>,
-    /// [`crate::ContactRows::Stabilized`]: the correction `μ` of each interval's q defect
+    /// [`crate::schema::ContactRows::Stabilized`]: the correction `μ` of each interval's q defect
     /// (one row per knot, the last unused), in the order of the held components.
     pub correction: Option<Vec<Vec<f64>>>,
-    /// The components' result columns (name, one value per knot; [`crate::Component::columns`]).
+    /// The components' result columns (name, one value per knot; [`crate::formulation::Component::columns`]).
     pub columns: Vec<(String, Vec<f64>)>,
 }
 
