@@ -3,8 +3,8 @@
 //! the constraint rows are scaled by the gradient-based factors of the starting point; and
 //! evaluation time is measured.
 
+use crate::ipm::restoration::Feasibility;
 use crate::problem::{EvalError, Problem};
-use crate::restoration::Feasibility;
 use std::time::Instant;
 
 /// The scaled problem in the `w = (x, s)` form, with the evaluation buffers.

@@ -519,7 +519,7 @@ impl TrajectoryNlp {
         match &plan.halves {
             Some(h) if plan.parallel => {
                 let (first, second) = out.split_at_mut(h.split);
-                sturdy_nlp::parallel::both(
+                sturdy_parallel::both(
                     true,
                     || ctx.run(&h.first, s1, first, 0),
                     || ctx.run(&h.second, s2, second, h.split),
@@ -717,7 +717,7 @@ impl Plan {
                 second,
                 split,
             }),
-            parallel: sturdy_nlp::parallel::available() && total >= MIN_PARALLEL_INSTRUCTIONS,
+            parallel: sturdy_parallel::available() && total >= MIN_PARALLEL_INSTRUCTIONS,
         }
     }
 }

@@ -4,13 +4,13 @@
 //!
 //! ```sh
 //! cargo run --release -- solve tasks/walk_2m_5steps.ron --no-plots --dump-kkt target/walk.mtx:20
-//! cargo run --release -p sturdy-nlp --example kkt_bench -- target/walk.mtx 5153 200
+//! cargo run --release -p sturdy-ldl --example kkt_bench -- target/walk.mtx 5153 200
 //! ```
 //!
 //! The second argument is the primal part's order (the log line of the dump gives it), the
 //! third the number of repetitions.
 use std::time::Instant;
-use sturdy_nlp::{Factorization, KktSolver};
+use sturdy_ldl::{Factorization, KktSolver};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

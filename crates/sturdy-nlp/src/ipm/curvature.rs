@@ -22,7 +22,7 @@
 //! usually that of the next.
 
 use crate::barrier::dot;
-use crate::kkt::KktSolver;
+use sturdy_ldl::KktSolver;
 
 /// Krylov steps (solves) before the search gives up and `K(0)` is factored after all.
 const STEPS: usize = 4;
@@ -33,7 +33,7 @@ const MARGIN: f64 = 1e-3;
 
 /// The search's workspace: the last certificate (the next search's start) and scratch.
 #[derive(Default)]
-pub(crate) struct CurvatureSearch {
+pub(super) struct CurvatureSearch {
     /// The primal part of the last certificate found (empty before the first).
     start: Vec<f64>,
     /// Orthonormal primal directions `q` of the Krylov space, and their products
@@ -52,7 +52,7 @@ impl CurvatureSearch {
     /// the constraint rows, has a direction `p` with `pᵀ A(0) p < 0` (see the module's doc):
     /// then `K(0)` has too many negative eigenvalues. False if none was found within
     /// [`STEPS`] solves (there may be none).
-    pub(crate) fn proves_negative_curvature(
+    pub(super) fn proves_negative_curvature(
         &mut self,
         kkt: &mut KktSolver,
         delta_w: f64,

@@ -14,12 +14,16 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
+use super::line_search::Reference;
+use super::search_direction::least_squares_multipliers;
+use super::state::Ipm;
+use super::{solve_inner, Iterate, Status};
 use crate::barrier::{barrier, norm_1, norm_inf, Bounds};
 use crate::constants::C;
-use crate::ipm::{solve_inner, Iterate, Status};
 use crate::options::{MuStrategy, Options};
 use crate::problem::{EvalError, Problem};
 use crate::scaled::Nlp;
+use std::ops::ControlFlow::{self, Break, Continue};
 
 /// What the restoration problem needs of the (scaled) main problem.
 pub(crate) trait Feasibility {
@@ -471,5 +475,103 @@ pub(crate) fn failed_restoration(err: f64, options: &Options) -> Status {
         Status::Acceptable
     } else {
         Status::RestorationFailed
+    }
+}
+
+/// Restorations allowed in one solve before giving up.
+const MAX_RESTORATIONS: usize = 50;
+
+impl Ipm<'_, '_, '_> {
+    /// Feasibility restoration (Sec 3.3) when the line search found no acceptable point: the
+    /// current point (`reference`) enters the filter, and the restoration must find a point
+    /// acceptable to it; the main iteration goes on from there with fresh multipliers. `err`
+    /// is the optimality error here (a failed restoration at an acceptable point ends
+    /// `Acceptable`).
+    pub(super) fn restoration_phase(
+        &mut self,
+        err: f64,
+        reference: Reference,
+    ) -> ControlFlow<Status> {
+        let options = self.options;
+        if self.depth > 0 || self.count.restorations >= MAX_RESTORATIONS {
+            return Break(failed_restoration(err, options));
+        }
+        self.count.restorations += 1;
+        let Reference { theta, phi, .. } = reference;
+        self.filter
+            .push(((1.0 - C.gamma_theta) * theta, phi - C.gamma_phi * theta));
+        // The restoration's iterations come out of the same iteration budget.
+        let budget = Options {
+            max_iter: options.max_iter.saturating_sub(self.count.iter).max(1),
+            ..options.clone()
+        };
+        let bounds = self.st.bounds();
+        let main = MainProblemState {
+            filter: &self.filter,
+            mu: self.mu,
+            bounds: &bounds,
+            exit: RestorationExit::for_restoration(self.count.restorations),
+            iteration: self.count.iter,
+        };
+        // The restoration's iterations count, as IPOPT's, whatever its outcome.
+        match restore(&mut self.nlp, &self.pt.w, &main, &budget) {
+            Restored::Point(w_new, inner_iterations) => {
+                self.count.iter += inner_iterations;
+                self.pt.w.copy_from_slice(&w_new);
+                self.restart_after_restoration()
+            }
+            Restored::Infeasible(inner_iterations) => {
+                self.count.iter += inner_iterations;
+                Break(Status::LocallyInfeasible)
+            }
+            Restored::Failed(inner_iterations) => {
+                self.count.iter += inner_iterations;
+                Break(failed_restoration(err, options))
+            }
+        }
+    }
+
+    /// The main iteration's restart at the point a restoration returned: evaluated there,
+    /// refused if the filter still dominates it; fresh multipliers (least squares for y, 0
+    /// where they come out larger than `constr_mult_reset_threshold`; bound multipliers within
+    /// the safeguard).
+    fn restart_after_restoration(&mut self) -> ControlFlow<Status> {
+        let (options, mu) = (self.options, self.mu);
+        let pt = &mut self.pt;
+        match (
+            self.nlp.objective(&pt.w),
+            self.nlp.residual(&pt.w, &mut pt.c),
+            self.nlp.derivatives(&pt.w),
+        ) {
+            (Ok(fv), Ok(()), Ok(())) => pt.f = fv,
+            _ => return Break(Status::EvaluationError),
+        }
+        let theta_new = norm_1(&pt.c);
+        let phi_new = barrier(pt.f, &pt.w, &self.st.bounds(), mu);
+        if (self.filter.iter()).any(|&(ft, fp)| theta_new >= ft && phi_new >= fp) {
+            return Break(Status::RestorationFailed);
+        }
+        pt.y.iter_mut().for_each(|v| *v = 0.0);
+        let limits = (
+            options.constr_mult_reset_threshold,
+            options.max_refinement_steps,
+        );
+        let z = (&pt.z_l[..], &pt.z_u[..]);
+        least_squares_multipliers(&self.nlp, &self.st, &mut self.kkt, z, &mut pt.y, limits);
+        self.count.factorizations += 1;
+        let st = &self.st;
+        for i in 0..st.nw {
+            if st.has_l[i] {
+                let s = st.slack_l(i, &pt.w);
+                pt.z_l[i] = pt.z_l[i].clamp(mu / (C.kappa_sigma * s), C.kappa_sigma * mu / s);
+            }
+            if st.has_u[i] {
+                let s = st.slack_u(i, &pt.w);
+                pt.z_u[i] = pt.z_u[i].clamp(mu / (C.kappa_sigma * s), C.kappa_sigma * mu / s);
+            }
+        }
+        self.search.alpha_pr = 0.0;
+        self.count.iter += 1;
+        Continue(())
     }
 }

@@ -1,7 +1,7 @@
 //! The quality-function oracle of the adaptive barrier update (Nocedal, Wächter and Waltz
 //! 2009, Sec 4; IPOPT's `mu_oracle quality-function`): a model of the optimality error after
 //! a step as a function of the centring factor σ, and its minimisation over σ. The probing
-//! oracle (Mehrotra's rule) is a few lines and stays in the main iteration.
+//! oracle (Mehrotra's rule) is a few lines of barrier_update.rs (`Ipm::choose_mu`).
 
 use crate::barrier::Bounds;
 
@@ -11,7 +11,7 @@ use crate::barrier::Bounds;
 /// optimality error after it is modelled as `(1 − α_du)² ‖∇L‖² + (1 − α_pr)² ‖c‖²` (each
 /// averaged over its entries) plus the mean squared complementarity of the trial point.
 #[derive(Default)]
-pub(crate) struct QualityModel {
+pub(super) struct QualityModel {
     /// Per bound with a barrier term: its slack `s` and multiplier `z`, and the steps of both
     /// for the affine-scaling direction and per unit of σ (upper bounds with the slack's sign,
     /// so that both kinds read alike: `dz = σ avg / s − z − (z / s) ds`).
@@ -23,17 +23,17 @@ pub(crate) struct QualityModel {
     dz_cen: Vec<f64>,
     /// Average complementarity at the current point.
     avg: f64,
-    pub(crate) tau: f64,
+    pub(super) tau: f64,
     /// Mean squared dual and primal infeasibility at the current point.
-    pub(crate) dual: f64,
-    pub(crate) primal: f64,
+    pub(super) dual: f64,
+    pub(super) primal: f64,
 }
 
 impl QualityModel {
     /// Loads the current point, its affine-scaling primal step `aff` (μ = 0) and its centring
     /// step `cen` (the step for μ = `avg` minus `aff`). The buffers keep their capacity.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn load(
+    pub(super) fn load(
         &mut self,
         w: &[f64],
         z_l: &[f64],
@@ -129,7 +129,7 @@ impl QualityModel {
     /// σ minimising the quality function over `[σ_min, σ_max]` (bounded by `mu_lo, mu_hi`), as
     /// IPOPT: which side of σ = 1 it decreases towards, then a golden-section search there (at
     /// most 8 sections, down to a relative width of 1e-2).
-    pub(crate) fn minimise(&self, sigma_min: f64, sigma_max: f64, mu_lo: f64, mu_hi: f64) -> f64 {
+    pub(super) fn minimise(&self, sigma_min: f64, sigma_max: f64, mu_lo: f64, mu_hi: f64) -> f64 {
         const TOL: f64 = 1e-2;
         let below = 1.0 - TOL;
         let (q1, q_below) = (self.quality(1.0), self.quality(below));

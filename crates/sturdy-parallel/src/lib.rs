@@ -43,7 +43,7 @@ pub fn both(parallel: bool, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
 
 /// Runs `task(i, &mut items[i])` for every item at the same time: this thread takes the
 /// first, rayon's pool the others. Returns when all are done.
-pub(crate) fn for_each<T: Send>(items: &mut [T], task: impl Fn(usize, &mut T) + Sync) {
+pub fn for_each<T: Send>(items: &mut [T], task: impl Fn(usize, &mut T) + Sync) {
     let Some((first, rest)) = items.split_first_mut() else {
         return;
     };

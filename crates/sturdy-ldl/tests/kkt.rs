@@ -3,7 +3,7 @@
 //! pivoting factorisation where the others cannot go (zero diagonal, singular matrices).
 
 use nalgebra::DMatrix;
-use sturdy_nlp::{Factorization, KktSolver};
+use sturdy_ldl::{Factorization, KktSolver};
 
 struct Rng(u64);
 impl Rng {
