@@ -127,11 +127,13 @@ fn robust_beats_non_robust(name: &str, factor: f64) {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn robust_standing_has_a_checked_rho_above_the_non_robust_one() {
     robust_beats_non_robust("stand_shift_robust", 3.0);
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
     use sturdy_task::disturb::{reject, Push, PushDuration, Strategy};
     let task = task("stand_shift");
@@ -196,6 +198,7 @@ fn a_replan_after_a_push_keeps_the_first_knot_and_balances_the_push() {
 /// a verified motion exists: the feasibility re-solve from its last iterate (Table I's second
 /// chance) converges, and its re-plan passes the f64 verifier with the push included.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
     use sturdy_task::disturb::{feasibility_replan, reject, Push, PushDuration, Strategy};
     let task = task("stand_shift");
@@ -241,6 +244,7 @@ fn a_failed_replan_gets_a_feasibility_resolve_that_finds_the_verified_motion() {
 /// 25 for every solve of the bisection) gets a second re-solve from the failed re-plan's own
 /// last iterate; and only a `LocallyInfeasible` last re-solve makes a boundary a verdict.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
     use sturdy_task::disturb::{largest_push, Push, PushDuration, Strategy};
     let task = task("stand_shift");
@@ -307,6 +311,7 @@ fn an_undecided_feasibility_resolve_is_retried_from_the_failed_replan() {
 /// above its start, its re-plan passes the f64 verifier with the push included, and twice that
 /// push is not handled.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
     use sturdy_task::disturb::{largest_push_nlp, reject, Push, PushDuration, Strategy};
     let task = task("walk_2m_5steps");
@@ -354,6 +359,7 @@ fn the_largest_push_as_one_nlp_is_handled_and_bounds_the_handled_pushes() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
     robust_beats_non_robust("walk_2m_5steps_robust", 2.0);
 }
@@ -362,6 +368,7 @@ fn robust_walking_has_a_checked_rho_above_the_non_robust_one() {
 /// mean exact ρ is at least twice the non-robust one's (the task file without the robustness
 /// term, measured with the same metric).
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn robust_double_stance_has_twice_the_non_robust_rho() {
     let (task, out) = solve_and_check_rho("walk_1p5m_ds30_robust");
     let plain = solve_task(&self::task("walk_1p5m_ds30")).unwrap();
@@ -385,6 +392,7 @@ fn robust_double_stance_has_twice_the_non_robust_rho() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn the_3d_biped_solves_with_the_robustness_term() {
     let task = task("biped3d_weight_shift_robust");
     let out = solve_task(&task).unwrap();
@@ -432,6 +440,7 @@ fn the_3d_biped_solves_with_the_robustness_term() {
 /// The sweep's trade-off: more ρ costs more effort, each point is checked, and the w_ρ = 0
 /// point is the non-robust trajectory (the same mean ρ as the pipeline's stage 2).
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn the_sweep_trades_effort_for_rho() {
     let task = task("stand_shift_robust");
     let sweep = sturdy_task::sweep::sweep_weights(&task, &[0.0, 20.0], &|_| {}).unwrap();
@@ -459,6 +468,7 @@ fn the_sweep_trades_effort_for_rho() {
 /// dynamics. With the push knot's torques as planned (Eq 37g) it fails: the robust optimum
 /// rests the right knee on its limit, and the push's acceleration drives it in.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn a_held_push_within_rho_is_handled_when_the_torques_react_at_the_push() {
     use sturdy_task::{
         disturb::{reject, Push, PushDuration, Reaction, Strategy},

@@ -86,6 +86,7 @@ fn solve_and_check(name: &str) -> (ResolvedTask, Trajectory) {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn cartpole_swingup_reaches_upright() {
     let (task, tr) = solve_and_check("cartpole_swingup");
     let n = tr.t.len() - 1;
@@ -97,6 +98,7 @@ fn cartpole_swingup_reaches_upright() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn stand_shift_moves_the_upper_body_six_centimetres() {
     let (task, tr) = solve_and_check("stand_shift");
     let n = tr.t.len() - 1;
@@ -117,6 +119,7 @@ fn stand_shift_moves_the_upper_body_six_centimetres() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn walk_2m_5steps_covers_two_metres_in_five_steps() {
     let (task, tr) = solve_and_check("walk_2m_5steps");
     let n = tr.t.len() - 1;
@@ -153,6 +156,7 @@ fn walk_2m_5steps_covers_two_metres_in_five_steps() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn sturdy_solve_writes_results_and_plots() {
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("solve_stand");
     let _ = std::fs::remove_dir_all(&out);
@@ -206,6 +210,7 @@ fn sturdy_solve_writes_results_and_plots() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn walk_1p5m_ds30_walks_with_long_double_stance() {
     let (task, tr) = solve_and_check("walk_1p5m_ds30");
     let n = tr.t.len() - 1;
@@ -230,6 +235,7 @@ fn walk_1p5m_ds30_walks_with_long_double_stance() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn biped3d_shifts_its_weight_sideways() {
     let (task, tr) = solve_and_check("biped3d_weight_shift");
     assert_eq!(task.force_dim(), 3);
@@ -254,6 +260,7 @@ fn biped3d_shifts_its_weight_sideways() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
     // The same task in the thesis's formulation (a = ABA(q, v, u)) and with Appendix B's
     // second-order trapezoidal positions; the verifier checks each scheme's own defect.
@@ -292,6 +299,7 @@ fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn per_phase_time_steps() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -331,6 +339,7 @@ fn per_phase_time_steps() {
 }
 
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/stand_shift.ron");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -361,6 +370,7 @@ fn stand_shift_with_hermite_simpson_holds_the_feet_at_the_midpoints_too() {
 /// between its knots) give the one-thread values, to the bit: constraints, Jacobian and
 /// Hessian, at a point off the initial guess, with multipliers, on the walk and the 3D task.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn parallel_evaluation_gives_the_sequential_values_bit_for_bit() {
     use sturdy_nlp::Problem;
     for name in ["walk_2m_5steps", "biped3d_weight_shift"] {
@@ -396,6 +406,7 @@ fn parallel_evaluation_gives_the_sequential_values_bit_for_bit() {
 /// not the steps: the cart-pole swing-up (negative curvature in its first iterations) gives
 /// the same trajectory to the bit with and without it, with fewer factorisations.
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn leaving_out_the_failing_delta_w_zero_trial_keeps_every_step() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tasks/cartpole_swingup.ron");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -426,6 +437,7 @@ fn leaving_out_the_failing_delta_w_zero_trial_keeps_every_step() {
 /// A converged solve whose trajectory fails the independent check is not a success: the
 /// result's status says `CheckFailed` and names the failed items (the CLI then exits with 2).
 #[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn a_trajectory_that_fails_the_check_is_reported_as_failed() {
     let task = task("stand_shift");
     let mut out = solve_task(&task).unwrap();

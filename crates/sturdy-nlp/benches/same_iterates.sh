@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Whether the working tree's solver takes the same path as a revision's (default HEAD), to the
-# bit: every iterate of the Hock-Schittkowski set under three option sets (the ignored test
-# `iterate_trace`), and every task file's trajectory.csv and result.json (timings left out).
+# bit: every iterate of the Hock-Schittkowski set under three option sets (the example
+# `hs_iterates`), and every task file's trajectory.csv and result.json (timings left out).
 # For changes that must not move an iterate: refactorings, faster code for the same arithmetic.
 #
 #   crates/sturdy-nlp/benches/same_iterates.sh [REV]
 #
-# The revision is built in a temporary worktree with its own target folder (a full build).
+# The revision is built in a temporary worktree with its own target folder (a full build); it must
+# have examples/hs_iterates.rs (sturdy-nlp), as every revision since the solver's split has.
 set -euo pipefail
 rev=${1:-HEAD}
 root=$(git rev-parse --show-toplevel)
@@ -20,8 +21,7 @@ run() {
     local tree=$1 target=$2 name=$3 out=$work/out-$3
     mkdir -p "$out"
     (cd "$tree" && CARGO_TARGET_DIR=$target cargo build -q --release -p sturdy-cli &&
-        CARGO_TARGET_DIR=$target cargo test -q --release -p sturdy-nlp --test hock_schittkowski \
-            -- --ignored --nocapture --exact iterate_trace) | grep -E '^(default|adaptive|inertia-free) ' \
+        CARGO_TARGET_DIR=$target cargo run -q --release -p sturdy-nlp --example hs_iterates) \
         >"$out/hs.txt"
     for task in tasks/*.ron; do
         local t

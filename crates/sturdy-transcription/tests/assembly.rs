@@ -29,7 +29,7 @@ fn problem() -> TrajectoryNlp {
         1,
         |b, p| {
             (0..2)
-                .map(|i| b[1][i] - b[0][i] - p[0] * (b[2][i] + b[3][i]) * 0.5)
+                .map(|i| b[1][i] - b[0][i] - p[0] * (b[2][i] + b[3][i]) * Real::from_f64(0.5))
                 .collect()
         },
     ));
@@ -194,44 +194,43 @@ fn the_jacobian_and_the_hessian_are_the_derivatives_with_duplicates_summed() {
     for (&rc, v) in hp.iter().zip(&hv) {
         *hess.entry(rc).or_insert(0.0) += v;
     }
-    // Gradient of the Lagrangian σ f + λᵀ g in f64 (by differences of the f64 functions).
-    let grad_lagrangian = |x: &[f64]| -> Vec<f64> {
-        let mut out = Vec::with_capacity(n);
-        for j in 0..n {
-            let h = 1e-5;
-            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
-            xp[j] += h;
-            xm[j] -= h;
-            let value = |x: &[f64]| {
-                let g = constraints64(x, &layout);
-                sigma * objective64(x, &layout)
-                    + g.iter().zip(&lambda).map(|(a, b)| a * b).sum::<f64>()
-            };
-            out.push((value(&xp) - value(&xm)) / (2.0 * h));
-        }
-        out
-    };
     // Only the columns of a few knots (each difference evaluates the whole problem).
     let columns: Vec<usize> = [0, 1, 2, 3, 4, 5, 9, 1000, 1003, n - 5, n - 1].to_vec();
     let mut g64 = |x: &[f64]| constraints64(x, &layout);
+    let mut f64_objective = |x: &[f64]| vec![objective64(x, &layout)];
+    let mut gradient = vec![0.0; n];
+    nlp.gradient(&x, &mut gradient).unwrap();
     for &j in &columns {
         let d = central(&mut g64, &x, j);
         for r in 0..m {
-            assert!(
-                (jac[r][j] - d[r]).abs() < 1e-7,
-                "J[{r}][{j}] {} vs {}",
-                jac[r][j],
-                d[r]
-            );
+            let (a, b) = (jac[r][j], d[r]);
+            assert!((a - b).abs() < 1e-7, "J[{r}][{j}] {a} vs {b}");
         }
+        let d = central(&mut f64_objective, &x, j)[0];
+        assert!((gradient[j] - d).abs() < 1e-7 * d.abs().max(1.0), "∇f[{j}]");
     }
-    let mut gl = |x: &[f64]| grad_lagrangian(x);
+    // The gradient of the Lagrangian σ ∇f + Jᵀλ from the NLP's first derivatives (checked
+    // above), differenced for the Hessian.
+    let mut grad_lagrangian = |x: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; n];
+        nlp.gradient(x, &mut out).unwrap();
+        out.iter_mut().for_each(|v| *v *= sigma);
+        let mut jv = vec![0.0; jp.len()];
+        nlp.jacobian_values(x, &mut jv).unwrap();
+        for (&(r, c), v) in jp.iter().zip(&jv) {
+            out[c] += lambda[r] * v;
+        }
+        out
+    };
     for &j in &columns {
-        let d = central(&mut gl, &x, j);
+        let d = central(&mut grad_lagrangian, &x, j);
         for (i, di) in d.iter().enumerate() {
             let (r, c) = if i >= j { (i, j) } else { (j, i) };
             let h = hess.get(&(r, c)).copied().unwrap_or(0.0);
-            assert!((h - di).abs() < 2e-4, "H[{r}][{c}] {h} vs {di}");
+            assert!(
+                (h - di).abs() < 1e-7 * di.abs().max(1.0),
+                "H[{r}][{c}] {h} vs {di}"
+            );
         }
     }
     // The objective's two costs touch the same (q0, q0), (u, q0) and (u, u) entries at

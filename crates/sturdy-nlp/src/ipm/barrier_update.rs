@@ -209,3 +209,115 @@ impl Ipm<'_, '_, '_> {
         combination
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{solve_with, EvalError, MuStrategy, Options, Problem, Status};
+
+    /// min Σ (x_i − 2)² with 0 <= x_i <= 1: the optimum sits on the upper bounds, so the
+    /// barrier parameter has to go all the way down.
+    struct Box3;
+
+    impl Problem for Box3 {
+        fn num_variables(&self) -> usize {
+            3
+        }
+        fn num_constraints(&self) -> usize {
+            0
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], _: &mut [f64], _: &mut [f64]) {
+            xl.fill(0.0);
+            xu.fill(1.0);
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x.fill(0.5)
+        }
+        fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+            Ok(x.iter().map(|v| (v - 2.0) * (v - 2.0)).sum())
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+            for (gi, xi) in g.iter_mut().zip(x) {
+                *gi = 2.0 * (xi - 2.0);
+            }
+            Ok(())
+        }
+        fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+            vec![]
+        }
+        fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (1, 1), (2, 2)]
+        }
+        fn hessian_values(
+            &mut self,
+            _: &[f64],
+            s: f64,
+            _: &[f64],
+            v: &mut [f64],
+        ) -> Result<(), EvalError> {
+            v.fill(2.0 * s);
+            Ok(())
+        }
+    }
+
+    fn barrier_parameters(options: &Options) -> (Status, Vec<f64>) {
+        let mut mus = Vec::new();
+        let mut record = |it: &crate::Iterate| {
+            mus.push(it.mu);
+            true
+        };
+        let sol = solve_with(&mut Box3, options, None, Some(&mut record));
+        (sol.status, mus)
+    }
+
+    /// Monotone mode: every change of μ is Eq 7's rule, `μ ← max(tol/10, min(κ_μ μ, μ^θ_μ))`,
+    /// applied once or several times, and μ never rises; with the optimum on the bounds it
+    /// falls by orders of magnitude before the solve ends.
+    #[test]
+    fn the_monotone_rule_is_fiacco_mccormick() {
+        let options = Options {
+            print_level: 0,
+            ..Options::default()
+        };
+        let (status, mus) = barrier_parameters(&options);
+        assert_eq!(status, Status::Optimal);
+        let final_mu = options.tol / 10.0;
+        let rule = |mu: f64| final_mu.max((0.2 * mu).min(mu.powf(1.5)));
+        assert_eq!(mus[0], options.mu_init);
+        for pair in mus.windows(2) {
+            let (mut mu, next) = (pair[0], pair[1]);
+            while mu > next && mu > final_mu {
+                mu = rule(mu);
+            }
+            assert_eq!(mu, next, "μ {} -> {}", pair[0], pair[1]);
+        }
+        assert!(*mus.last().unwrap() < 1e-6 * options.mu_init, "{mus:?}");
+    }
+
+    /// Adaptive mode: the oracle's μ stays within [mu_min, 1e3 × the first average
+    /// complementarity], and the solve ends at the same optimum.
+    #[test]
+    fn the_adaptive_update_stays_within_its_bounds() {
+        let options = Options {
+            print_level: 0,
+            mu_strategy: MuStrategy::Adaptive,
+            ..Options::default()
+        };
+        let (status, mus) = barrier_parameters(&options);
+        assert_eq!(status, Status::Optimal);
+        // The start is pushed to 0.5 and z = 1: average complementarity 0.5.
+        let mu_max = 1e3 * 0.5;
+        assert!(
+            mus.iter()
+                .skip(1)
+                .all(|&mu| mu >= options.mu_min && mu <= mu_max),
+            "{mus:?}"
+        );
+        assert!(mus.iter().any(|&mu| mu != options.mu_init), "μ never moved");
+    }
+}

@@ -204,3 +204,35 @@ impl Ipm<'_, '_, '_> {
         Continue(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The complementarity part of the error is the largest `|s z − μ|` over the bounds with
+    /// barrier terms; E_μ takes the largest of the three scaled parts.
+    #[test]
+    fn the_complementarity_error_is_the_largest_deviation_from_mu() {
+        let st = Structure::for_bounds(vec![0.0, f64::NEG_INFINITY], vec![1.0, 3.0], 0);
+        let pt = Point {
+            w: vec![0.25, 1.0],
+            c: vec![],
+            f: 0.0,
+            y: vec![],
+            z_l: vec![2.0, 0.0],
+            z_u: vec![0.5, 0.125],
+        };
+        // (0.25·2, 0.75·0.5, 2·0.125) = (0.5, 0.375, 0.25).
+        assert_eq!(complementarity_error(&st, &pt, 0.0), 0.5);
+        assert_eq!(complementarity_error(&st, &pt, 0.375), 0.125);
+        let e = Errors {
+            inf_du: 0.3,
+            inf_pr: 0.1,
+            s_d: 2.0,
+            s_c: 4.0,
+            overall: 0.0,
+        };
+        assert_eq!(e.barrier_error(&st, &pt, 0.0), 0.15);
+        assert_eq!(e.barrier_error(&st, &pt, 10.0), (10.0 - 0.25) / 4.0);
+    }
+}

@@ -538,4 +538,81 @@ mod tests {
             Degeneracy::Regular(DEGENERATE_ITERATIONS - 1)
         );
     }
+
+    fn correction(delta_w_last: f64, wanted: Inertia) -> InertiaCorrection {
+        InertiaCorrection {
+            wanted,
+            delta_w: 0.0,
+            delta_c: 0.0,
+            delta_c_bar: 1e-8,
+            delta_w_last,
+            factorizations: 0,
+            wrong_inertia_taken: false,
+            second_trial_first: false,
+            delta_w_trial_failed: false,
+            skip_zero_trial: false,
+            singular_without_delta_w: false,
+        }
+    }
+
+    const KKT_1_1: Inertia = Inertia {
+        positive: 1,
+        negative: 1,
+        zero: 0,
+    };
+
+    /// Algorithm IC's trials: 1e-4 and ×100 without an earlier δ_w; a third of the last one
+    /// and ×8 with it; none past 1e40.
+    #[test]
+    fn delta_w_grows_as_algorithm_ic_says() {
+        let trials = |mut c: InertiaCorrection| -> Vec<f64> {
+            (0..3)
+                .map(|_| {
+                    assert!(c.raise_delta_w());
+                    c.delta_w
+                })
+                .collect()
+        };
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-15 * y);
+        assert!(close(&trials(correction(0.0, KKT_1_1)), &[1e-4, 1e-2, 1.0]));
+        assert!(close(
+            &trials(correction(3e-3, KKT_1_1)),
+            &[1e-3, 8e-3, 6.4e-2]
+        ));
+        let mut c = correction(0.0, KKT_1_1);
+        c.delta_w = 1e39;
+        assert!(!c.raise_delta_w());
+    }
+
+    /// `H = diag(−1, 1)` with the constraint `x₁ = 0`: the null space `e₀` has curvature −1,
+    /// so the inertia is right only for δ_w > 1, and Algorithm IC's first trial past it is
+    /// 100 (1e-4, 1e-2, 1, 100; at δ_w = 1 the matrix is singular). The singular trial's δ_c
+    /// stays on, as IPOPT's PerturbForSingularity does.
+    #[test]
+    fn the_correction_stops_at_the_first_trial_with_the_right_inertia() {
+        let pattern = [(0, 0), (1, 1), (2, 1)];
+        let mut kkt = KktSolver::analyze_kkt(3, 2, &pattern, sturdy_ldl::Factorization::Pivoting)
+            .expect("analysis");
+        let values = [-1.0, 1.0, 1.0];
+        let mut shift = [0.0; 3];
+        let wanted = Inertia {
+            positive: 2,
+            negative: 1,
+            zero: 0,
+        };
+        let mut c = correction(0.0, wanted);
+        let mut search = CurvatureSearch::default();
+        let mut seen = Vec::new();
+        let ok = c.run(
+            &mut kkt,
+            (&values, &mut shift),
+            (&[0.0, 0.0], &[false, false], &[true]),
+            (false, &mut search),
+            |_, k| seen.push(k),
+        );
+        assert!(ok);
+        assert!((c.delta_w - 100.0).abs() < 1e-9, "δ_w {}", c.delta_w);
+        assert_eq!(kkt.factorize(&values, &shift).unwrap(), wanted);
+        assert_eq!(seen, (1..=c.factorizations).collect::<Vec<_>>());
+    }
 }

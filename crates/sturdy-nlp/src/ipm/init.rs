@@ -7,7 +7,7 @@ use super::convergence::FinalErrors;
 use super::inertia::InertiaHistory;
 use super::line_search::LineSearch;
 use super::search_direction::least_squares_multipliers;
-use super::state::{Buffers, Counters, Direction, Ipm, Kkt, Point, Structure};
+use super::state::{barrier_bounds, Buffers, Counters, Direction, Ipm, Kkt, Point, Structure};
 use super::{Iterate, Solution, Stats, Status, WarmStart};
 use crate::barrier::{norm_1, norm_inf};
 use crate::options::Options;
@@ -161,15 +161,7 @@ fn scaled_problem<'p>(
 fn structure(nlp: &Nlp<'_>) -> Structure {
     let (n, m) = (nlp.n, nlp.m);
     let nw = n + nlp.row_of_slack.len();
-    let fixed: Vec<bool> = (0..nw)
-        .map(|i| nlp.w_l[i].is_finite() && nlp.w_l[i] == nlp.w_u[i])
-        .collect();
-    let has_l: Vec<bool> = (0..nw)
-        .map(|i| nlp.w_l[i].is_finite() && !fixed[i])
-        .collect();
-    let has_u: Vec<bool> = (0..nw)
-        .map(|i| nlp.w_u[i].is_finite() && !fixed[i])
-        .collect();
+    let (fixed, has_l, has_u) = barrier_bounds(&nlp.w_l, &nlp.w_u);
     let hess_touches_fixed = nlp
         .hess_pattern
         .iter()
@@ -410,5 +402,69 @@ impl<'p, 'o, 'c> Ipm<'p, 'o, 'c> {
             last_errors: FinalErrors::default(),
             count: Counters::default(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sec 3.6: a value outside or too close to a bound is pushed to `κ_1 max(1, |bound|)`
+    /// inside it, or to `κ_2` of the interval when that is less; an interior value stays; a
+    /// fixed variable sits on its bound.
+    #[test]
+    fn the_start_is_pushed_into_its_bounds() {
+        let p = Push {
+            push: 1e-2,
+            frac: 1e-2,
+        };
+        assert_eq!(p.apply(-5.0, 0.0, f64::INFINITY), 1e-2);
+        assert_eq!(p.apply(-5.0, 100.0, f64::INFINITY), 101.0);
+        assert_eq!(p.apply(5.0, f64::NEG_INFINITY, 2.0), 2.0 - 2e-2);
+        assert_eq!(p.apply(0.5, 0.0, 1.0), 0.5);
+        // A narrow interval: κ_2 (u − l) = 1e-4 is less than κ_1.
+        assert_eq!(p.apply(0.0, 0.0, 1e-2), 1e-4);
+        assert_eq!(p.apply(9.0, 3.0, 3.0), 3.0);
+        assert_eq!(p.apply(7.0, f64::NEG_INFINITY, f64::INFINITY), 7.0);
+    }
+
+    /// NaN or crossed bounds, infinite ones on the wrong side, and a start that is not finite
+    /// make the problem invalid, with the place named.
+    #[test]
+    fn invalid_bounds_and_starts_are_named() {
+        let ok = (
+            vec![0.0, 1.0],
+            vec![0.0, 0.0],
+            vec![1.0, 2.0],
+            vec![0.0],
+            vec![1.0],
+        );
+        let check = |x0: &[f64], xl: &[f64], xu: &[f64], gl: &[f64], gu: &[f64]| {
+            invalid_problem(x0, xl, xu, gl, gu)
+        };
+        assert_eq!(check(&ok.0, &ok.1, &ok.2, &ok.3, &ok.4), None);
+        let why = check(&ok.0, &[0.0, 3.0], &ok.2, &ok.3, &ok.4).unwrap();
+        assert!(why.starts_with("variable 1"), "{why}");
+        let why = check(&ok.0, &ok.1, &ok.2, &[f64::NAN], &ok.4).unwrap();
+        assert!(why.starts_with("constraint 0"), "{why}");
+        let why = check(
+            &ok.0,
+            &[f64::INFINITY, 0.0],
+            &[f64::INFINITY, 2.0],
+            &ok.3,
+            &ok.4,
+        );
+        assert!(why.unwrap().starts_with("variable 0"));
+        let why = check(&[0.0, f64::NAN], &ok.1, &ok.2, &ok.3, &ok.4).unwrap();
+        assert!(why.contains("starting value"), "{why}");
+    }
+
+    /// `FILE:K` names the K-th factorisation (at least 1), a plain file the first.
+    #[test]
+    fn the_kkt_dump_request_reads_its_factorisation_number() {
+        assert_eq!(kkt_dump_request("a.mtx:7"), ("a.mtx".into(), 7));
+        assert_eq!(kkt_dump_request("a.mtx:0"), ("a.mtx".into(), 1));
+        assert_eq!(kkt_dump_request("a.mtx"), ("a.mtx".into(), 1));
+        assert_eq!(kkt_dump_request("c:/x.mtx"), ("c:/x.mtx".into(), 1));
     }
 }

@@ -618,3 +618,84 @@ impl Ipm<'_, '_, '_> {
         Continue(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bounds<'a>(l: &'a [f64], u: &'a [f64], hl: &'a [bool], hu: &'a [bool]) -> Bounds<'a> {
+        Bounds {
+            lower: l,
+            upper: u,
+            has_lower: hl,
+            has_upper: hu,
+        }
+    }
+
+    /// Eq 15: every positive component keeps at least (1 − τ) of itself, the binding one
+    /// exactly that; a step that moves nothing towards zero is taken whole.
+    #[test]
+    fn fraction_to_the_boundary_stops_the_binding_component_at_its_margin() {
+        let (v, dv, tau) = ([1.0, 2.0, 0.5], [-4.0, 1.0, -0.1], 0.99);
+        let a = fraction_to_boundary(&v, &dv, tau);
+        assert_eq!(a, tau * 1.0 / 4.0);
+        for i in 0..3 {
+            assert!(v[i] + a * dv[i] >= (1.0 - tau) * v[i] * (1.0 - 1e-15));
+        }
+        assert_eq!(fraction_to_boundary(&v, &[1.0, 0.0, 2.0], tau), 1.0);
+        // The primal rule measures the distance to each bound that carries a barrier term.
+        let (l, u) = ([0.0, f64::NEG_INFINITY], [1.0, 3.0]);
+        let b = bounds(&l, &u, &[true, false], &[true, true]);
+        let a = primal_fraction_to_boundary(&[0.5, 2.0], &[1.0, -10.0], &b, tau);
+        assert_eq!(a, tau * 0.5);
+    }
+
+    /// The filter's test (Sec 2.3): a point the filter dominates, past θ_max or with a
+    /// non-finite barrier value is refused; away from feasibility a sufficient decrease of θ or
+    /// φ is accepted and augments the filter; near it, when the switching condition holds,
+    /// Armijo's condition on φ decides and the filter is left as it is.
+    #[test]
+    fn the_filter_test_follows_the_switching_rule() {
+        let thetas = (1e-4, 1e4);
+        let far = Reference {
+            theta: 1.0,
+            phi: 10.0,
+            grad_phi_d: -1.0,
+        };
+        assert_eq!(filter_test(0.5, 11.0, 1.0, &[], far, thetas), Some(true));
+        assert_eq!(
+            filter_test(0.5, 11.0, 1.0, &[(0.6, 12.0)], far, thetas),
+            Some(true)
+        );
+        assert_eq!(
+            filter_test(0.5, 11.0, 1.0, &[(0.4, 10.5)], far, thetas),
+            None
+        );
+        assert_eq!(filter_test(2e4, 0.0, 1.0, &[], far, thetas), None);
+        assert_eq!(filter_test(0.5, f64::NAN, 1.0, &[], far, thetas), None);
+        // Neither θ nor φ decreases enough: θ_t > (1 − γ_θ) θ and φ_t > φ − γ_φ θ.
+        assert_eq!(filter_test(1.0, 10.0, 1.0, &[], far, thetas), None);
+        let near = Reference {
+            theta: 1e-6,
+            phi: 10.0,
+            grad_phi_d: -1.0,
+        };
+        assert_eq!(filter_test(1e-6, 9.0, 1.0, &[], near, thetas), Some(false));
+        // Armijo: φ_t <= φ + η_φ α ∇φᵀd, here 10 − 1e-4.
+        assert_eq!(
+            filter_test(1e-7, 10.0 - 0.5e-4, 1.0, &[], near, thetas),
+            None
+        );
+    }
+
+    /// `‖∇L‖₁ + ‖c‖₁ + ‖SZe − μe‖₁` by hand.
+    #[test]
+    fn the_primal_dual_error_sums_the_three_residuals() {
+        let (l, u) = ([0.0, 0.0], [2.0, 0.0]);
+        let b = bounds(&l, &u, &[true, true], &[true, false]);
+        let (w, z_l, z_u) = ([0.5, 1.0], [2.0, 0.1], [4.0, 0.0]);
+        let e = primal_dual_error(&[1.0, -2.0], &[0.5], &w, (&z_l, &z_u), &b, 0.1);
+        // |0.5·2 − 0.1| + |1·0.1 − 0.1| + |(2 − 0.5)·4 − 0.1| = 0.9 + 0 + 5.9.
+        assert!((e - (3.0 + 0.5 + 0.9 + 5.9)).abs() < 1e-14, "{e}");
+    }
+}

@@ -575,3 +575,26 @@ impl Ipm<'_, '_, '_> {
         Continue(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exit rules by restoration count, and the status when none can help.
+    #[test]
+    fn later_restorations_exit_later_and_a_failure_at_an_acceptable_point_is_acceptable() {
+        let rules: Vec<RestorationExit> = (1..=8).map(RestorationExit::for_restoration).collect();
+        assert_eq!(rules[..2], [RestorationExit::FirstAcceptable; 2]);
+        assert_eq!(rules[2..6], [RestorationExit::Tight; 4]);
+        assert_eq!(rules[6..], [RestorationExit::Converged; 2]);
+        let options = Options::default();
+        assert_eq!(
+            failed_restoration(options.acceptable_tol / 2.0, &options),
+            Status::Acceptable
+        );
+        assert_eq!(
+            failed_restoration(options.acceptable_tol * 2.0, &options),
+            Status::RestorationFailed
+        );
+    }
+}

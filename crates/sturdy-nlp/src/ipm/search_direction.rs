@@ -341,3 +341,80 @@ impl Ipm<'_, '_, '_> {
         primal_fraction_to_boundary(&pt.w, &dir.dw, &bounds, tau)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ipm::state::{Point, Structure};
+
+    /// Two bounded components and a free one; one constraint.
+    fn setup() -> (Structure, Point) {
+        let st = Structure::for_bounds(
+            vec![0.0, -1.0, f64::NEG_INFINITY],
+            vec![2.0, f64::INFINITY, 5.0],
+            1,
+        );
+        let pt = Point {
+            w: vec![0.5, 1.0, 4.0],
+            c: vec![0.25],
+            f: 0.0,
+            y: vec![0.0],
+            z_l: vec![1.5, 0.3, 0.0],
+            z_u: vec![0.7, 0.0, 2.0],
+        };
+        (st, pt)
+    }
+
+    /// The multiplier steps solve the linearised complementarity `Z dw + S dz = μ − S z` of
+    /// every bound that carries a barrier term (with S the slack, and dw's sign for upper
+    /// bounds), and are zero for the rest.
+    #[test]
+    fn multiplier_steps_solve_the_linearised_complementarity() {
+        let (st, pt) = setup();
+        let (dw, mu) = ([0.3, -0.2, 0.9], 0.05);
+        let (mut dzl, mut dzu) = ([0.0; 3], [0.0; 3]);
+        multiplier_steps(&pt, &dw, &st.bounds(), mu, &mut dzl, &mut dzu);
+        for i in 0..3 {
+            if st.has_l[i] {
+                let s = st.slack_l(i, &pt.w);
+                let r = pt.z_l[i] * dw[i] + s * dzl[i] - (mu - s * pt.z_l[i]);
+                assert!(r.abs() < 1e-15, "lower {i}: {r}");
+            } else {
+                assert_eq!(dzl[i], 0.0);
+            }
+            if st.has_u[i] {
+                let s = st.slack_u(i, &pt.w);
+                let r = -pt.z_u[i] * dw[i] + s * dzu[i] - (mu - s * pt.z_u[i]);
+                assert!(r.abs() < 1e-15, "upper {i}: {r}");
+            } else {
+                assert_eq!(dzu[i], 0.0);
+            }
+        }
+    }
+
+    /// The right-hand side is `−(∇f + Jᵀy − μ/(w − w_L) + μ/(w_U − w))` over `−c`.
+    #[test]
+    fn the_newton_right_hand_side_is_the_barrier_gradient_and_the_violation() {
+        let (st, pt) = setup();
+        let (grad, jty, mu) = ([1.0, -2.0, 0.5], [0.1, 0.2, 0.3], 0.1);
+        let mut rhs = [0.0; 4];
+        newton_rhs(&mut rhs, &grad, &jty, &pt, &st, mu);
+        let expected = [
+            -(1.0 + 0.1 - mu / 0.5 + mu / 1.5),
+            -(-2.0 + 0.2 - mu / 2.0),
+            -(0.5 + 0.3 + mu / 1.0),
+            -0.25,
+        ];
+        for (a, b) in rhs.iter().zip(&expected) {
+            assert!((a - b).abs() < 1e-15, "{rhs:?} vs {expected:?}");
+        }
+    }
+
+    /// A row of fixed variables only keeps its multiplier.
+    #[test]
+    fn rows_of_fixed_variables_keep_their_multipliers() {
+        let mut dy = [1.0, 2.0, 3.0];
+        hold_fixed_rows(&mut dy, &[true, false, true]);
+        assert_eq!(dy, [1.0, 0.0, 3.0]);
+    }
+}

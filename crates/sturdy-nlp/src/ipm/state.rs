@@ -51,7 +51,43 @@ pub(super) struct Structure {
     pub(super) unscale_du: Vec<f64>,
 }
 
+/// Which components of `w` are fixed (`w_L = w_U`) and which bounds carry barrier terms
+/// (finite, not of a fixed component).
+pub(super) fn barrier_bounds(w_l: &[f64], w_u: &[f64]) -> (Vec<bool>, Vec<bool>, Vec<bool>) {
+    let nw = w_l.len();
+    let fixed: Vec<bool> = (0..nw)
+        .map(|i| w_l[i].is_finite() && w_l[i] == w_u[i])
+        .collect();
+    let has_l = (0..nw).map(|i| w_l[i].is_finite() && !fixed[i]).collect();
+    let has_u = (0..nw).map(|i| w_u[i].is_finite() && !fixed[i]).collect();
+    (fixed, has_l, has_u)
+}
+
 impl Structure {
+    /// The structure of `m` free equality rows over variables with bounds `w_l`, `w_u` and no
+    /// slacks (for the parts' unit tests).
+    #[cfg(test)]
+    pub(super) fn for_bounds(w_l: Vec<f64>, w_u: Vec<f64>, m: usize) -> Structure {
+        let nw = w_l.len();
+        let (fixed, has_l, has_u) = barrier_bounds(&w_l, &w_u);
+        let count = |h: &Vec<bool>| h.iter().filter(|&&b| b).count();
+        Structure {
+            n: nw,
+            m,
+            nw,
+            nz: (count(&has_l) + count(&has_u)) as f64,
+            fixed,
+            has_l,
+            has_u,
+            w_l,
+            w_u,
+            hess_touches_fixed: Vec::new(),
+            jac_touches_fixed: Vec::new(),
+            row_free: vec![true; m],
+            unscale_du: vec![1.0; nw],
+        }
+    }
+
     /// The bounds of `w` with the ones that carry barrier terms.
     pub(super) fn bounds(&self) -> Bounds<'_> {
         Bounds {
