@@ -45,11 +45,14 @@ mod collocation;
 mod export;
 mod layout;
 mod nlp;
+mod plan;
 mod term;
+mod transcription;
 
 pub use collocation::{
     hermite_simpson_defects, hold_difference, second_order_trapezoidal_defect, trapezoidal_defect,
 };
 pub use layout::{Block, Layout};
-pub use nlp::{TermStats, TrajectoryNlp, Transcription};
+pub use nlp::{TermStats, TrajectoryNlp};
 pub use term::{Term, TermId};
+pub use transcription::Transcription;

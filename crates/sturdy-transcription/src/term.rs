@@ -1,7 +1,7 @@
 //! Terms: functions of variable blocks at a few knots, traced once and compiled.
 
 use crate::layout::{Block, Layout};
-use crate::nlp::TapeKind;
+use crate::plan::TapeKind;
 use rayon::prelude::*;
 use std::sync::OnceLock;
 use sturdy_ad::{Function, SparseTape, Tape, Var};
