@@ -89,7 +89,7 @@ fn hock_schittkowski_problems_reach_their_published_optima() {
     let total = problems().len();
     let run = run_suite(&options);
     // The suite exercises the second-order correction and the restoration phase on feasible
-    // problems (HS015, HS023, HS027, HS077; HS027, HS065 when this was written).
+    // problems (the output names them per problem).
     assert!(
         run.second_order_corrections > 0 && run.restorations > 0,
         "{} corrections, {} restorations",

@@ -50,10 +50,8 @@ fn main() {
 """
 
 
-def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    runs, tasks = sys.argv[1], sys.argv[2:]
+def build_library():
+    """Builds the dependent crate in target/library-dependent; returns its binary."""
     target = os.path.join(ROOT, "target", "library-dependent")
     with tempfile.TemporaryDirectory() as crate:
         os.makedirs(os.path.join(crate, "src"))
@@ -64,7 +62,14 @@ def main():
         env = dict(os.environ, CARGO_TARGET_DIR=target)
         env.pop("RUSTFLAGS", None)
         subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=crate, env=env, check=True)
-    library = os.path.join(target, "release", "library-dependent")
+    return os.path.join(target, "release", "library-dependent")
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    runs, tasks = sys.argv[1], sys.argv[2:]
+    library = build_library()
     cli = os.path.join(ROOT, "target", "release", "sturdy")
     pairs = [p for t in tasks for p in ("%s:%s" % (cli, t), "%s:%s" % (library, t))]
     whole_runs = os.path.join(os.path.dirname(__file__), "whole_runs.py")

@@ -27,16 +27,13 @@ STAGE = re.compile(
 TOTAL = re.compile(r"^time: ([\d.]+) s", re.M)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("runs", type=int)
-    ap.add_argument("pairs", nargs="+", help="BINARY:TASK")
-    ap.add_argument("--limit", type=float, nargs="*", default=[], help="a limit per pair (s)")
-    args = ap.parse_args()
-    runs = {p: [] for p in args.pairs}
+def measure(runs, pairs):
+    """Runs every BINARY:TASK pair `runs` times, taking turns; returns per pair the list of
+    (whole run in s, [stage tuples as STAGE matches them])."""
+    results = {p: [] for p in pairs}
     with tempfile.TemporaryDirectory() as out:
-        for _ in range(args.runs):
-            for pair in args.pairs:
+        for _ in range(runs):
+            for pair in pairs:
                 binary, task = pair.split(":", 1)
                 done = subprocess.run(
                     [binary, "solve", task, "--no-plots", "--out", out],
@@ -47,7 +44,17 @@ def main():
                 total = TOTAL.search(text)
                 if total is None:
                     raise SystemExit("%s: no `time:` line (exit %s)" % (pair, done.returncode))
-                runs[pair].append((float(total.group(1)), STAGE.findall(text)))
+                results[pair].append((float(total.group(1)), STAGE.findall(text)))
+    return results
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", type=int)
+    ap.add_argument("pairs", nargs="+", help="BINARY:TASK")
+    ap.add_argument("--limit", type=float, nargs="*", default=[], help="a limit per pair (s)")
+    args = ap.parse_args()
+    runs = measure(args.runs, args.pairs)
     med = statistics.median
     for i, pair in enumerate(args.pairs):
         totals = [t for t, _ in runs[pair]]
