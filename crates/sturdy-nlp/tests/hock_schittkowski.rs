@@ -6,7 +6,7 @@
 #[path = "common/hs.rs"]
 mod hs;
 
-use hs::{hs071, k, problems, Hs, Traced, INF};
+use hs::{k, problems, Hs, Traced, INF};
 use sturdy_nlp::{solve, MuStrategy, Options, Problem, Status};
 use sturdy_spatial::Real;
 
@@ -245,20 +245,13 @@ fn unbounded_problems_end_diverging() {
     assert_eq!(sol.status, Status::Diverging, "{sol:?}");
 }
 
+/// HS071 of the suite.
 fn hs071_problem() -> Hs {
-    hs!(
-        "HS071",
-        n = 4,
-        x0 = [1.0, 5.0, 5.0, 1.0],
-        xl = [1.0; 4],
-        xu = [5.0; 4],
-        gl = [25.0, 40.0],
-        gu = [INF, 40.0],
-        f = 17.0140173,
-        hs071
-    )
+    problems()
+        .into_iter()
+        .find(|p| p.name == "HS071")
+        .expect("HS071 is in the suite")
 }
-
 #[test]
 fn a_warm_start_from_the_solution_converges_at_once() {
     let options = Options {

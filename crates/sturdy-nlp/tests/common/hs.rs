@@ -413,7 +413,7 @@ fn hs051<T: Real>(x: &[T]) -> Vec<T> {
         x[1] - x[4],
     ]
 }
-pub fn hs071<T: Real>(x: &[T]) -> Vec<T> {
+fn hs071<T: Real>(x: &[T]) -> Vec<T> {
     vec![
         x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2],
         x[0] * x[1] * x[2] * x[3],
