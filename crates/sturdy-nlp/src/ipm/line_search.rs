@@ -222,7 +222,6 @@ impl Ipm<'_, '_, '_> {
     /// IPOPT's soft restoration step where backtracking fails.
     pub(super) fn line_search(&mut self, probe: bool, step: &Step) -> ControlFlow<Status, Search> {
         let (mut alpha_max, mu) = (step.alpha_max, self.mu);
-        let mut alpha = alpha_max;
         self.search.trials = 0;
         let mut accepted = None;
         let mut reverted = false;
@@ -246,13 +245,18 @@ impl Ipm<'_, '_, '_> {
             self.start_watchdog(current, alpha_max);
         }
         if self.search.watchdog.active {
+            let full = |f, augment, watchdog_step| Accepted {
+                f,
+                augment,
+                alpha: alpha_max,
+                watchdog_step,
+            };
             match self.watchdog_trial(alpha_max)? {
-                WatchdogTrial::Success(f, augment) => accepted = Some((f, augment, false)),
-                WatchdogTrial::Taken(f) => accepted = Some((f, false, true)),
+                WatchdogTrial::Success(f, augment) => accepted = Some(full(f, augment, false)),
+                WatchdogTrial::Taken(f) => accepted = Some(full(f, false, true)),
                 WatchdogTrial::Reverted => {
                     reverted = true;
                     alpha_max = self.search.watchdog.alpha_max;
-                    alpha = alpha_max;
                 }
             }
         }
@@ -261,14 +265,8 @@ impl Ipm<'_, '_, '_> {
         } else {
             current
         };
-        let mut accepted = accepted.map(|(f, augment, watchdog_step)| Accepted {
-            f,
-            augment,
-            alpha,
-            watchdog_step,
-        });
         if accepted.is_none() {
-            accepted = self.backtrack(reference, alpha, step, reverted);
+            accepted = self.backtrack(reference, alpha_max, step, reverted);
         }
         if accepted.is_none() && self.depth == 0 && !reverted {
             if self.search.soft_iters < MAX_SOFT_ITERS && reference.theta <= self.theta_min {
