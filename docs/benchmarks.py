@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Measures and rewrites the tables of docs/benchmarks.md.
 
-    python3 docs/benchmarks.py                  # every table (about 20 minutes)
+    python3 docs/benchmarks.py                  # every table (about 15 minutes)
     python3 docs/benchmarks.py tasks library    # some of them
 
 Each table of the doc sits between `<!-- benchmarks.py: NAME -->` and `<!-- /benchmarks.py -->`
