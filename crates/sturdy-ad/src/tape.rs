@@ -503,12 +503,15 @@ impl Tape {
                 w[s as usize][l] = p[i as usize];
             }
         }
-        self.run(w);
+        // The lanes' arithmetic in the CPU's vector instructions (eight lanes: one AVX-512
+        // register, two AVX2 ones).
+        sturdy_parallel::vectorized(Run { tape: self, w });
     }
 
     /// The instructions, each on the `L` values of its slots (one point per lane: `eval` runs
     /// one, `eval_many` [`LANES`]). Each instruction reads its operands' lanes before it writes
     /// the destination's, which may be one of them.
+    #[inline(always)]
     fn run<const L: usize>(&self, w: &mut [[f64; L]]) {
         macro_rules! unary {
             ($block:expr, |$a:ident| $e:expr) => {
@@ -573,5 +576,19 @@ impl Tape {
                 Code::SubMul => ternary!(block, |a, b, c| c - a * b),
             }
         }
+    }
+}
+
+/// [`Tape::run`] on the eight lanes as a [`sturdy_parallel::Kernel`].
+struct Run<'a> {
+    tape: &'a Tape,
+    w: &'a mut [[f64; LANES]],
+}
+
+impl sturdy_parallel::Kernel for Run<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        self.tape.run(self.w);
     }
 }

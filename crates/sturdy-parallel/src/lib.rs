@@ -3,6 +3,12 @@
 //! as sturdy's transcription): the calling thread takes a share itself and then spins, briefly,
 //! for the pool's; a pool thread is kept awake between sections. These sections come every
 //! few hundred microseconds, and a sleeping thread is slow to start or to wake.
+//!
+//! Beside the threads, the vector lanes: [`vectorized`] runs a [`Kernel`] with the widest vector
+//! instructions the CPU has (simd.rs).
+
+mod simd;
+pub use simd::{vectorized, Kernel};
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};

@@ -385,6 +385,11 @@ impl KktSolver {
 
     /// `y = K x` with the values of the last factorisation (both triangles).
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
+        sturdy_parallel::vectorized(Multiply { kkt: self, x, y });
+    }
+
+    #[inline(always)]
+    fn multiply_into(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
             // Row j's sum stays in a register over its column: the same additions in the same
@@ -492,6 +497,21 @@ fn lower_csc(n: usize, pattern: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>, V
         col_ptr.push(row_idx.len());
     }
     (col_ptr, row_idx, slot)
+}
+
+/// [`KktSolver::multiply`] as a [`sturdy_parallel::Kernel`].
+struct Multiply<'a> {
+    kkt: &'a KktSolver,
+    x: &'a [f64],
+    y: &'a mut [f64],
+}
+
+impl sturdy_parallel::Kernel for Multiply<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        self.kkt.multiply_into(self.x, self.y);
+    }
 }
 
 #[cfg(test)]

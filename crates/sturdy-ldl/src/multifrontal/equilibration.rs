@@ -66,20 +66,50 @@ pub(super) fn row_maxima<const UNIT: bool>(
     out: &mut [f64],
 ) {
     out.fill(0.0);
-    for col in cols {
-        let range = t.a_col_ptr[col]..t.a_col_ptr[col + 1];
-        let sc = scale[col];
-        // Column `col`'s own maximum in a register: its rows are all at or below it.
-        let mut col_max = out[col];
-        for (&row, &a) in t.a_row[range.clone()].iter().zip(&values[range]) {
-            let v = if UNIT {
-                a.abs()
-            } else {
-                (a * scale[row] * sc).abs()
-            };
-            out[row] = out[row].max(v);
-            col_max = col_max.max(v);
+    parallel::vectorized(RowMaxima::<UNIT> {
+        t,
+        values,
+        scale,
+        cols,
+        out,
+    });
+}
+
+/// [`row_maxima`]'s loop as a [`parallel::Kernel`].
+struct RowMaxima<'a, const UNIT: bool> {
+    t: &'a Tree,
+    values: &'a [f64],
+    scale: &'a [f64],
+    cols: std::ops::Range<usize>,
+    out: &'a mut [f64],
+}
+
+impl<const UNIT: bool> parallel::Kernel for RowMaxima<'_, UNIT> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let RowMaxima {
+            t,
+            values,
+            scale,
+            cols,
+            out,
+        } = self;
+        for col in cols {
+            let range = t.a_col_ptr[col]..t.a_col_ptr[col + 1];
+            let sc = scale[col];
+            // Column `col`'s own maximum in a register: its rows are all at or below it.
+            let mut col_max = out[col];
+            for (&row, &a) in t.a_row[range.clone()].iter().zip(&values[range]) {
+                let v = if UNIT {
+                    a.abs()
+                } else {
+                    (a * scale[row] * sc).abs()
+                };
+                out[row] = out[row].max(v);
+                col_max = col_max.max(v);
+            }
+            out[col] = out[col].max(col_max);
         }
-        out[col] = out[col].max(col_max);
     }
 }

@@ -23,6 +23,7 @@ impl Worker {
     /// Assembles and partially factors the front of supernode `s`, as worker `id`, with the
     /// equilibrated matrix and threshold `u`; the complements of children factored by other
     /// workers are read from `others`. False on a zero pivot.
+    #[inline(always)]
     pub(super) fn factor_front(
         &mut self,
         id: usize,
@@ -160,6 +161,7 @@ impl Worker {
     /// symmetric interchanges among them; returns how many it eliminated (the rest are delayed),
     /// or None on a zero pivot. A root front must eliminate all `p`, taking the best pivot
     /// left when none passes the threshold.
+    #[inline(always)]
     pub(super) fn partial_factor(
         &mut self,
         m: usize,
@@ -240,6 +242,7 @@ impl Worker {
     /// Whether column `k` (up to date) passes as a 1x1 pivot at step `k`: the first test of
     /// [`Worker::test_pivot`] for `c = k`, which reads column `k` only, and needs only its
     /// largest entry (not the row where it is).
+    #[inline(always)]
     pub(super) fn passes_as_one(&self, m: usize, k: usize, u: f64) -> bool {
         let d = self.at(m, k, k);
         let gamma = norm_inf(&self.front[k * m + k + 1..(k + 1) * m]);
@@ -248,6 +251,7 @@ impl Worker {
 
     /// [`Worker::eliminate_one`] without the update of the fully-summed columns after `k`:
     /// its multipliers go to slot `slot` of the pending ones instead.
+    #[inline(always)]
     pub(super) fn eliminate_one_pending(&mut self, m: usize, p: usize, k: usize, slot: usize) {
         let f = &mut self.front;
         let d = f[k + k * m];
@@ -262,6 +266,7 @@ impl Worker {
     }
 
     /// Applies the pending pivots' updates to the columns `start..p`.
+    #[inline(always)]
     pub(super) fn flush_pending(
         &mut self,
         m: usize,
@@ -281,6 +286,7 @@ impl Worker {
     /// column `j` (rows `j..m`) in one pass: each entry gets the same subtractions, in the
     /// same order, as from one [`Worker::eliminate_one`] after the other, so the factor is
     /// the same to the bit.
+    #[inline(always)]
     pub(super) fn apply_pending(&mut self, m: usize, from: usize, to: usize, j: usize) {
         let (head, tail) = self.front.split_at_mut(j * m);
         let x = &mut tail[j..m];
@@ -307,6 +313,7 @@ impl Worker {
     }
 
     /// Moves the pivot to position `k` (and `k + 1`) and eliminates it; returns the next `k`.
+    #[inline(always)]
     pub(super) fn apply_pivot(&mut self, m: usize, p: usize, k: usize, pivot: Pivot) -> usize {
         match pivot {
             Pivot::One(c) => {
@@ -327,6 +334,7 @@ impl Worker {
 
     /// The update of the columns after a panel (`pe..m`) by its pivots `k0..k1`: `A₂₂ -= L₂ D
     /// L₂ᵀ`, as one matrix product (the bulk of the flops, so faer's kernel).
+    #[inline(always)]
     pub(super) fn trailing_update(&mut self, m: usize, pe: usize, k0: usize, k1: usize) {
         let (p, rest, npiv) = (pe, m - pe, k1 - k0);
         if npiv == 0 || rest == 0 {
@@ -375,13 +383,14 @@ impl Worker {
         );
     }
 
-    #[inline]
+    #[inline(always)]
     pub(super) fn at(&self, m: usize, i: usize, j: usize) -> f64 {
         self.front[i.max(j) + i.min(j) * m]
     }
 
     /// Largest |entry| of active column `c` (rows `k..m`, `c < p`) off the diagonal, excluding
     /// row `skip`, and the fully-summed row (in `k..p`) where it is largest.
+    #[inline(always)]
     pub(super) fn column_max(
         &self,
         m: usize,
@@ -396,6 +405,7 @@ impl Worker {
 
     /// [`Multifrontal::column_max`], and also the column's largest |entry| without the row
     /// it returns (what the 2x2 test needs next).
+    #[inline(always)]
     pub(super) fn column_max_parts(
         &self,
         m: usize,
@@ -440,6 +450,7 @@ impl Worker {
     /// Whether fully-summed column `c` gives an acceptable pivot at step `k`: a 1x1 pivot with
     /// `|a_cc| >= u γ_c`, or else a 2x2 pivot with the column's largest fully-summed entry
     /// that passes Duff and Reid's test `|P⁻¹| (γ_c, γ_r)ᵀ <= (1/u, 1/u)ᵀ`.
+    #[inline(always)]
     pub(super) fn test_pivot(
         &self,
         m: usize,
@@ -469,6 +480,7 @@ impl Worker {
 
     /// At a root, where nothing passes the threshold: the largest non-zero diagonal entry, or
     /// failing that the largest 2x2 block; None if the remaining block is zero (singular).
+    #[inline(always)]
     pub(super) fn best_pivot(&self, m: usize, p: usize, k: usize) -> Option<Pivot> {
         let best = (k..p).max_by(|&a, &b| {
             let (x, y) = (self.at(m, a, a).abs(), self.at(m, b, b).abs());
@@ -492,6 +504,7 @@ impl Worker {
 
     /// Symmetric interchange of rows and columns `a` and `b` of the front (lower storage),
     /// including the `L` columns already computed, and of the front's row indices.
+    #[inline(always)]
     pub(super) fn swap(&mut self, m: usize, a: usize, b: usize) {
         if a == b {
             return;
@@ -513,6 +526,7 @@ impl Worker {
 
     /// Eliminates the 1x1 pivot at `k`: column `k` becomes `L`'s, and the other fully-summed
     /// columns (`..p`) are updated; the rest waits for [`Multifrontal::trailing_update`].
+    #[inline(always)]
     pub(super) fn eliminate_one(&mut self, m: usize, p: usize, k: usize) {
         let f = &mut self.front;
         let d = f[k + k * m];
@@ -539,6 +553,7 @@ impl Worker {
 
     /// Eliminates the 2x2 pivot at `k, k + 1`, updating the fully-summed columns as
     /// [`Multifrontal::eliminate_one`].
+    #[inline(always)]
     pub(super) fn eliminate_two(&mut self, m: usize, p: usize, k: usize) {
         let f = &mut self.front;
         let (a, b, c) = (f[k + k * m], f[k + 1 + k * m], f[k + 1 + (k + 1) * m]);

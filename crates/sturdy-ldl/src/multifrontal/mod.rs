@@ -217,6 +217,35 @@ struct Scaled<'a> {
     scale: &'a [f64],
 }
 
+/// A worker's fronts, factored in order until one fails ([`Worker::factor_front`]), in the
+/// CPU's vector instructions ([`parallel::vectorized`]).
+struct FactorFronts<'a> {
+    worker: &'a mut Worker,
+    id: usize,
+    tree: &'a Tree,
+    matrix: Scaled<'a>,
+    u: f64,
+    others: &'a [Worker],
+    fronts: &'a [usize],
+}
+
+impl parallel::Kernel for FactorFronts<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn run(self) -> bool {
+        for &s in self.fronts {
+            let (id, tree, others) = (self.id, self.tree, self.others);
+            if !self
+                .worker
+                .factor_front(id, tree, self.matrix, self.u, others, s)
+            {
+                return false;
+            }
+        }
+        true
+    }
+}
+
 /// Outcome of the pivot search in a front.
 enum Pivot {
     One(usize),
@@ -299,18 +328,27 @@ impl Multifrontal {
         // The subtrees: this thread factors the first worker's while rayon's pool takes the
         // others; then the top of the tree, which reads their complements.
         parallel::for_each(parallel, |id, w| {
-            let fronts = &tree.schedule.parallel[id];
-            w.failed = !fronts
-                .iter()
-                .all(|&s| w.factor_front(id, tree, matrix, u, &[], s));
+            w.failed = !parallel::vectorized(FactorFronts {
+                worker: w,
+                id,
+                tree,
+                matrix,
+                u,
+                others: &[],
+                fronts: &tree.schedule.parallel[id],
+            });
         });
         let subtrees_ok = parallel.iter().all(|w| !w.failed);
         let ok = subtrees_ok
-            && tree
-                .schedule
-                .top
-                .iter()
-                .all(|&s| top[0].factor_front(nw, tree, matrix, u, parallel, s));
+            && parallel::vectorized(FactorFronts {
+                worker: &mut top[0],
+                id: nw,
+                tree,
+                matrix,
+                u,
+                others: parallel,
+                fronts: &tree.schedule.top,
+            });
         self.delayed_pivots = self.workers.iter().map(|w| w.delayed_pivots).sum();
         if !ok {
             let pivots: usize = self.workers.iter().map(|w| w.d_diag.len()).sum();
