@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Measures and rewrites the tables of docs/benchmarks.md.
 
-    python3 docs/benchmarks.py                  # every table (about 15 minutes)
+    python3 docs/benchmarks.py                  # every table (about 20 minutes)
     python3 docs/benchmarks.py tasks library    # some of them
 
 Each table of the doc sits between `<!-- benchmarks.py: NAME -->` and `<!-- /benchmarks.py -->`
@@ -10,28 +10,40 @@ own. Run it on a quiet machine (nothing else running): the tables are one run's 
 the machine line above them says what it ran on.
 
 Tables:
-  machine   the CPU, the cores, the Rust toolchain, the load at the start
-  tasks     whole `sturdy solve TASK --no-plots` runs of every task file, taking turns
-  robust    the robust pipeline's stages (from the same runs as `tasks`)
-  library   a crate depending on sturdy-task by path against the CLI (library_vs_cli.py)
-  dynamics  sturdy's dynamics (criterion) against Pinocchio (../shared/tools/pinocchio-bench,
-            or the script named by PINOCCHIO_BENCH), both robots
-  solver    the cart-pole swing-up (both barrier updates) and the Hock-Schittkowski suite
+  machine       the CPU, the cores, the Rust toolchain, the load at the start
+  tasks         whole `sturdy solve TASK --no-plots` runs of every task file, taking turns
+  robust        the robust pipeline's stages (from the same runs as `tasks`)
+  ipopt         the robust stages' ρ and iterations, and IPOPT (CasADi) on the same NLPs
+  library       a crate depending on sturdy-task by path against the CLI (library_vs_cli.py)
+  dynamics      sturdy's dynamics (criterion) against Pinocchio (../shared/tools/pinocchio-bench,
+                or the script named by PINOCCHIO_BENCH), both robots
+  instructions  instructions per call of CRBA, RNEA and ABA (callgrind on profile_loop)
+  ad            the inverse-dynamics residual's tapes (criterion) against CasADi's SX VM
+  lanes         the same tapes at 109 points per call (`eval_many`; the same criterion run)
+  solver        the cart-pole swing-up (both barrier updates) and the Hock-Schittkowski suite
+  kkt           the walking task's KKT matrix and factorisations, and the evaluations' share
+                of the solves (kkt-evaluations), from whole runs of walk_2m_5steps and stand_shift
+  simplicial    the swing-up task file at 4001 knots with the pivoting and the simplicial LDLᵀ
+  ripopt        the Hock-Schittkowski suite with sturdy's solver and ripopt, same run
 
 Environment: RUNS (whole runs per task, default 5; the library table takes RUNS + 4).
 """
 
+import functools
 import importlib.util
+import json
 import os
 import re
 import statistics
 import subprocess
 import sys
+import tempfile
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 DOC = os.path.join(ROOT, "docs", "benchmarks.md")
 BENCHES = os.path.join(ROOT, "crates", "sturdy-task", "benches")
 SOLVE = os.path.join(ROOT, "target", "release", "sturdy")
+CASADI_VENV = os.path.join(ROOT, "target", "casadi-venv")
 # The project's targets for whole runs on this machine.
 TARGETS = {
     "stand_shift": 0.1,
@@ -64,12 +76,56 @@ def run(cmd, **kw):
     return done.stdout + done.stderr
 
 
+def run_to(cmd, path):
+    """Runs `cmd` in the repository with its stdout written to the file `path`."""
+    with open(path, "w") as f:
+        done = subprocess.run(cmd, cwd=ROOT, stdout=f, stderr=subprocess.PIPE, text=True)
+    if done.returncode != 0:
+        sys.exit("%s failed:\n%s" % (" ".join(cmd), done.stderr[-2000:]))
+
+
+def casadi_python():
+    """The python of target/casadi-venv, made first if missing (casadi 3.8.2, numpy)."""
+    python = os.path.join(CASADI_VENV, "bin", "python")
+    if not os.path.exists(python):
+        run(["python3", "-m", "venv", CASADI_VENV])
+        run([os.path.join(CASADI_VENV, "bin", "pip"), "install", "-q", "casadi==3.8.2", "numpy"])
+    return python
+
+
+def variant(task, name, edits):
+    """A copy of the task file TASK as target/bench-tasks/NAME.ron, each (old, new) of `edits`
+    replaced, the robot's path made absolute (the copy lives in another folder)."""
+    with open(os.path.join(ROOT, task)) as f:
+        text = f.read()
+    for old, new in edits + [('"../robots/', '"%s/robots/' % ROOT)]:
+        if old not in text:
+            sys.exit("%s has no %r" % (task, old))
+        text = text.replace(old, new)
+    path = os.path.join(ROOT, "target", "bench-tasks", name + ".ron")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
 def name_of(task):
     return os.path.basename(task)[: -len(".ron")]
 
 
 def seconds(values):
     return "%.3f s (%.3f-%.3f)" % (MEDIAN(values), min(values), max(values))
+
+
+def spaced(n):
+    """An integer as the doc writes it, a space between thousands: 10 155."""
+    return "{:,}".format(n).replace(",", " ")
+
+
+def us(value):
+    """Microseconds, three significant digits."""
+    decimals = 0 if value >= 100 else 1 if value >= 10 else 2 if value >= 1 else 3
+    return "%.*f µs" % (decimals, value)
 
 
 def machine():
@@ -90,9 +146,15 @@ def machine():
     )
 
 
-def whole_runs(runs):
-    """Every task file's whole runs: {task name: [(total, stages)]}."""
-    measured = load("whole_runs").measure(runs, ["%s:%s" % (SOLVE, t) for t in TASKS])
+# The columns of a stage as whole_runs.STAGE matches it (strings).
+COLUMN = {"iterations": 2, "solve": 4, "evaluations": 5, "linear algebra": 6,
+          "factorisations": 7, "factorisation time": 8}
+
+
+def whole_runs(runs, tasks=TASKS):
+    """Whole runs of the task files (every one by default): {task name: [(total, stages)]},
+    each stage a tuple of strings (COLUMN)."""
+    measured = load("whole_runs").measure(runs, ["%s:%s" % (SOLVE, t) for t in tasks])
     return {name_of(pair.split(":", 1)[1]): r for pair, r in measured.items()}
 
 
@@ -139,6 +201,62 @@ def robust_table(measured):
         rows.append(
             "| %s | %s | %.3f s | %s |" % (name, " | ".join(cells), linalg, seconds(totals))
         )
+    return "\n".join(rows)
+
+
+# IPOPT's options for the robust stages: those of the task files' robust stage.
+IPOPT_OPTIONS = '{"bound_push":1e-6,"bound_frac":1e-6,"mu_strategy":"monotone","mu_init":1e-2}'
+ITERATION = re.compile(r"^\[INFO \]\s+(\d+)\s+\S+\s+\S+\s+\S+\s+(-?[\d.]+)\s", re.M)
+
+
+def robust_stage(task, export=None):
+    """One `sturdy solve TASK --no-plots [--export-nlp DIR]`: the mean exact ρ of the
+    non-robust and of the robust trajectory, the robust stage's status, iterations, solve time
+    and iterations at μ = 1e-2 (lg(mu) -2.0 in its log)."""
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [SOLVE, "solve", task, "--no-plots", "--out", out]
+        log = run(cmd + (["--export-nlp", export] if export else []))
+    before = re.search(r"\(metric\): mean .*? ([\d.]+) over", log).group(1)
+    after = re.search(r"^robustness: mean .*?\(exact ρ\) ([\d.]+) N", log, re.M).group(1)
+    status, iterations, solve = re.search(
+        r"\[robust\]: (\w+) after (\d+) iterations.*?solve ([\d.]+) s", log
+    ).groups()
+    robust_log = log[log.index("(robust): "):]
+    at_1e2 = sum(i != "0" and mu == "-2.0" for i, mu in ITERATION.findall(robust_log))
+    return before, after, "%s, %s it. (%d at μ = 1e-2), %s s" % (status, iterations, at_1e2, solve)
+
+
+def ipopt_table():
+    """The robust tasks' robust stage: `sturdy solve TASK --no-plots --export-nlp DIR`, then
+    `target/casadi-venv/bin/python crates/sturdy-transcription/benches/casadi_ipopt.py
+    DIR/TASK_robust.nlp.json IPOPT_OPTIONS` on the very NLP; and the walk once more with a
+    firmer K̄_λ regularisation (`regularization: 1e-4` in the task's robustness options)."""
+    python = casadi_python()
+    rows = [
+        "| robust stage | mean exact ρ: non-robust → robust | sturdy: status, iterations (at μ = "
+        "1e-2), solve | IPOPT (CasADi, MUMPS): status, iterations, solve |",
+        "|---|---|---|---|",
+    ]
+    with tempfile.TemporaryDirectory() as export:
+        for task in ["stand_shift_robust", "walk_2m_5steps_robust"]:
+            before, after, ours = robust_stage("tasks/%s.ron" % task, export)
+            nlp = os.path.join(export, "%s_robust.nlp.json" % task)
+            text = run([python, "crates/sturdy-transcription/benches/casadi_ipopt.py", nlp,
+                        IPOPT_OPTIONS])
+            version, status, iterations, solve = re.search(
+                r"^casadi (\S+) ipopt: (\w+) after (\d+) iterations.*?solve ([\d.]+) s", text, re.M
+            ).groups()
+            theirs = "%s, %s it., %.1f s" % (status, iterations, float(solve))
+            rows.append("| %s | %s → %s N | %s | %s |" % (task, before, after, ours, theirs))
+    rows[0] = rows[0].replace("CasADi", "CasADi " + version)
+    firmer = variant(
+        "tasks/walk_2m_5steps_robust.ron",
+        "walk_2m_5steps_robust_regularization_1e-4",
+        [("weight: 20.0,", "weight: 20.0,\n        regularization: 1e-4,")],
+    )
+    before, after, ours = robust_stage(firmer)
+    rows.append("| walk_2m_5steps_robust, `regularization: 1e-4` | %s → %s N | %s | |"
+                % (before, after, ours))
     return "\n".join(rows)
 
 
@@ -213,6 +331,146 @@ def dynamics_tables():
     return tables
 
 
+PROFILE_LOOP = os.path.join(ROOT, "target", "release", "examples", "profile_loop")
+CALLS = 20000
+
+
+def callgrind(algorithm, robot, calls):
+    """Instructions of one `profile_loop ALGO ROBOT` run with N=calls under callgrind: all of
+    them, and those in libm's sincos."""
+    out = os.path.join(ROOT, "target", "callgrind.out")
+    run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + out, PROFILE_LOOP, algorithm,
+         robot], env=dict(os.environ, N=str(calls)))
+    text = run(["callgrind_annotate", "--auto=no", "--threshold=100", out])
+    os.remove(out)
+    total, sincos = 0, 0
+    for count, where in re.findall(r"^\s*([\d,]+) \([ \d.]+%\)\s+(\S+)", text, re.M):
+        count = int(count.replace(",", ""))
+        if where == "PROGRAM":  # PROGRAM TOTALS
+            total = count
+        elif "sincos" in where.rsplit(":", 1)[-1]:
+            sincos += count
+    return total, sincos
+
+
+def instructions_table():
+    """Instructions per call, `valgrind --tool=callgrind target/release/examples/profile_loop
+    ALGO ROBOT` with N=20000 minus N=0 (`cargo build --release -p sturdy-dynamics --example
+    profile_loop`), and the share of libm's sincos in them."""
+    run(["cargo", "build", "--release", "-q", "-p", "sturdy-dynamics", "--example",
+         "profile_loop"])
+    rows = ["| | planar_biped | biped3d |", "|---|---:|---:|"]
+    for algorithm, title in [("crba", "CRBA"), ("rnea", "RNEA (v, a given)"), ("aba", "ABA")]:
+        cells = []
+        for robot in ["planar", "biped3d"]:
+            total0, sincos0 = callgrind(algorithm, robot, 0)
+            total, sincos = callgrind(algorithm, robot, CALLS)
+            calls = total - total0
+            share = 100 * (sincos - sincos0) / calls
+            cells.append("%s (%.0f %% sincos)" % (spaced(round(calls / CALLS)), share))
+        rows.append("| %s | %s |" % (title, " | ".join(cells)))
+    return "\n".join(rows)
+
+
+AD_SIZES = re.compile(
+    r"graph (\d+) nodes.*?value tape (\d+) ops \((\d+) slots\); Jacobian (\d+) non-zeros, tape "
+    r"(\d+) ops \((\d+) slots\); Lagrangian Hessian (\d+) non-zeros \(lower\), tape (\d+) ops "
+    r"\((\d+) slots\)\s+set-up: trace \+ value tape ([\d.]+) ms, Jacobian ([\d.]+) ms, Hessian "
+    r"([\d.]+) ms",
+    re.S,
+)
+TAPES = [("value", "value"), ("jacobian", "Jacobian values"),
+         ("lagrangian_hessian", "Lagrangian-Hessian values")]
+KNOTS = 109
+
+
+@functools.cache
+def ad_bench():
+    """`cargo bench -p sturdy-ad --bench ad`: the sizes it prints, and criterion's median
+    estimates in µs, {(group, function): µs}, from target/criterion/*/*/new/estimates.json."""
+    sizes = AD_SIZES.search(run(["cargo", "bench", "-q", "-p", "sturdy-ad", "--bench", "ad"]))
+    medians = {}
+    for group in ["residual", "residual_at_109_knots"]:
+        folder = os.path.join(ROOT, "target", "criterion", group)
+        for function in os.listdir(folder):
+            path = os.path.join(folder, function, "new", "estimates.json")
+            if os.path.exists(path):
+                with open(path) as f:
+                    medians[(group, function)] = json.load(f)["median"]["point_estimate"] / 1e3
+    return sizes.groups(), medians
+
+
+def casadi_residual():
+    """CasADi's SX VM on the very graph: `cargo run --release -p sturdy-ad --example
+    export_residual > target/residual.graph`, then `target/casadi-venv/bin/python
+    crates/sturdy-ad/benches/casadi_compare.py target/residual.graph`. Returns its version and
+    {tape: (µs through map, µs without map's overhead, instructions, non-zeros)}."""
+    graph = os.path.join(ROOT, "target", "residual.graph")
+    run_to(["cargo", "run", "-q", "--release", "-p", "sturdy-ad", "--example", "export_residual"],
+           graph)
+    text = run([casadi_python(), "crates/sturdy-ad/benches/casadi_compare.py", graph])
+    pattern = (r"^\s+(\w+)\s+([\d.]+) us\s+[\d.]+ us\s+(-?[\d.]+) us\s+(\d+) instructions\s+"
+               r"(\d+) non-zeros")
+    tapes = {m[0]: (float(m[1]), float(m[2]), spaced(int(m[3])), m[4])
+             for m in re.findall(pattern, text, re.M)}
+    return re.search(r"^casadi (\S+)", text, re.M).group(1), tapes
+
+
+def ad_table():
+    """The residual's tapes: sizes and times (ad_bench) against CasADi's (casadi_residual),
+    and the targets."""
+    sizes, medians = ad_bench()
+    (nodes, v_ops, v_slots, j_nnz, j_ops, j_slots, h_nnz, h_ops, h_slots, t_v, t_j, t_h) = sizes
+    version, casadi = casadi_residual()
+    ours = {tape: medians[("residual", tape)] for tape, _ in TAPES}
+    rows = [
+        "| | sturdy-ad | ratio to value | CasADi %s SX VM |" % version,
+        "|---|---:|---:|---:|",
+        "| graph after tracing | %s nodes | | (same graph, rebuilt node by node) |" % nodes,
+        "| value tape | %s instructions, %s slots | | %s instructions |"
+        % (spaced(int(v_ops)), v_slots, casadi["value"][2]),
+        "| Jacobian | %s non-zeros; %s instructions, %s slots | | %s non-zeros; %s instructions |"
+        % (j_nnz, spaced(int(j_ops)), j_slots, casadi["jacobian"][3], casadi["jacobian"][2]),
+        "| Lagrangian Hessian (lower) | %s non-zeros; %s instructions, %s slots | | %s non-zeros; "
+        "%s instructions |"
+        % (h_nnz, spaced(int(h_ops)), h_slots, casadi["lagrangian_hessian"][3],
+           casadi["lagrangian_hessian"][2]),
+    ]
+    for tape, title in TAPES:
+        mapped, vm = casadi[tape][:2]
+        both = "%s through `map`, ≈ %s without its overhead" if tape == "value" else "%s, ≈ %s"
+        ratio = ours[tape] / ours["value"]
+        rows.append("| %s | %s | %.1f | %s |"
+                    % (title, us(ours[tape]), ratio, both % (us(mapped), us(vm))))
+    rows.append("| f64 code run directly (allocates its `Data`) | %s | | |"
+                % us(medians[("residual", "f64_direct")]))
+    rows.append("| set-up (trace + compile) | %s ms value, %s ms Jacobian, %s ms Hessian | | |"
+                % (t_v, t_j, t_h))
+    missed = [
+        title for (tape, title), limit in zip(TAPES, [1.0, 3.0, 6.0])
+        if ours[tape] >= limit or ours[tape] >= casadi[tape][1]
+    ]
+    verdict = "met" if not missed else "not met (%s)" % ", ".join(missed)
+    rows.append("\nTarget: value < 1 µs, Jacobian < 3 µs, Lagrangian Hessian < 6 µs, ahead of "
+                "CasADi's SX virtual machine on the same function (without `map`'s overhead): "
+                "%s." % verdict)
+    return "\n".join(rows)
+
+
+def lanes_table():
+    """The tapes at one point per call and at 109 per call (`eval_many`), from ad_bench."""
+    _, medians = ad_bench()
+    rows = [
+        "| tape | one point per call | %d points per call, per point | ratio |" % KNOTS,
+        "|---|---:|---:|---:|",
+    ]
+    for tape, title in TAPES:
+        one, many = medians[("residual", tape)], medians[("residual_at_109_knots", tape)]
+        rows.append("| %s | %s | %s (%s per call) | %.1f |"
+                    % (title, us(one), us(many / KNOTS), us(many), one / (many / KNOTS)))
+    return "\n".join(rows)
+
+
 def solver_table():
     cart = run(
         ["cargo", "test", "-q", "-p", "sturdy-nlp", "--release", "--test", "cart_pole_swing_up",
@@ -244,6 +502,111 @@ def solver_table():
     return "\n".join(rows)
 
 
+def kkt_texts(runs):
+    """`whole_runs.py RUNS target/release/sturdy:tasks/walk_2m_5steps.ron
+    target/release/sturdy:tasks/stand_shift.ron`, and the KKT matrix's order and factor from
+    `sturdy -v solve tasks/walk_2m_5steps.ron --no-plots` (its DEBUG line): the walk's
+    factorisations (kkt) and both tasks' evaluations (kkt-evaluations)."""
+    with tempfile.TemporaryDirectory() as out:
+        log = run([SOLVE, "-v", "solve", "tasks/walk_2m_5steps.ron", "--no-plots", "--out", out])
+    order, factor_entries = re.search(
+        r"KKT matrix: order (\d+), \d+ entries in the lower triangle, (\d+) in the factor", log
+    ).groups()
+    measured = whole_runs(runs, ["tasks/walk_2m_5steps.ron", "tasks/stand_shift.ron"])
+
+    def median(task, column):  # of the first (only) stage, in s
+        return MEDIAN(float(stages[0][COLUMN[column]]) for _, stages in measured[task])
+
+    walk = measured["walk_2m_5steps"][0][1][0]
+    iterations, factorisations = walk[COLUMN["iterations"]], walk[COLUMN["factorisations"]]
+    factor_time = median("walk_2m_5steps", "factorisation time")
+    kkt = (
+        "On the walking task's KKT matrix (order %s, %s entries in `L`) one factorisation takes "
+        "%.1f ms and the %s iterations' %s factorisations %.3f s of the solve's %.3f s (medians of "
+        "%d whole runs, `whole_runs.py %d target/release/sturdy:tasks/walk_2m_5steps.ron`; the "
+        "order from `sturdy -v solve`)."
+        % (spaced(int(order)), spaced(int(factor_entries)),
+           factor_time / int(factorisations) * 1e3, iterations, factorisations, factor_time,
+           median("walk_2m_5steps", "solve"), runs, runs)
+    )
+    evaluations = (
+        "Inside `sturdy solve` the evaluations take %.3f s of walk_2m_5steps's %.3f s solve and "
+        "%.3f s of stand_shift's %.3f s (on the machine's %d cores; medians of %d whole runs; why "
+        "eight lanes: docs/decisions.md)."
+        % (median("walk_2m_5steps", "evaluations"), median("walk_2m_5steps", "solve"),
+           median("stand_shift", "evaluations"), median("stand_shift", "solve"), os.cpu_count(),
+           runs)
+    )
+    return {"kkt": kkt, "kkt-evaluations": evaluations}
+
+
+def simplicial_table(runs):
+    """tasks/cartpole_swingup.ron at 4001 knots with `linear_solver: Pivoting` (the default)
+    and `Simplicial`, through whole_runs.py (medians)."""
+    files = {
+        solver: variant(
+            "tasks/cartpole_swingup.ron",
+            "cartpole_swingup_4001_%s" % solver,
+            [("knots: 101,", "knots: 4001,"),
+             ("    guess:", "    solver: (linear_solver: %s),\n    guess:" % solver)],
+        )
+        for solver in ["Pivoting", "Simplicial"]
+    }
+    measured = whole_runs(runs, list(files.values()))
+    rows = [
+        "| `linear_solver` | iterations | factorisations | per factorisation | linear algebra "
+        "| solve |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for solver, path in files.items():
+        stages = [s[0] for _, s in measured[name_of(path)]]
+        factor, linalg, solve = (
+            MEDIAN(float(s[COLUMN[c]]) for s in stages)
+            for c in ("factorisation time", "linear algebra", "solve")
+        )
+        first = stages[0]
+        iterations, factorisations = first[COLUMN["iterations"]], first[COLUMN["factorisations"]]
+        rows.append("| %s | %s | %s | %.2f ms | %.3f s | %.3f s |"
+                    % (solver + (" (the default)" if solver == "Pivoting" else ""), iterations,
+                       factorisations, factor / int(factorisations) * 1e3, linalg, solve))
+    return "\n".join(rows)
+
+
+def ripopt_table():
+    """`cargo bench -p sturdy-nlp --features ripopt --bench hs_backends`: both solvers on the
+    Hock-Schittkowski set in the same run (one run's times)."""
+    text = run(["cargo", "bench", "-q", "-p", "sturdy-nlp", "--features", "ripopt", "--bench",
+                "hs_backends"])
+    with open(os.path.join(ROOT, "Cargo.lock")) as f:
+        version = re.search(r'name = "ripopt"\nversion = "([^"]+)"', f.read()).group(1)
+    statuses = re.findall(r"^HS\d+\s+Sturdy: (\w+) .*Ripopt: (\w+) ", text, re.M)
+    totals = re.findall(
+        r"^(?:sturdy|ripopt): (\d+) iterations, (\d+) not at the published optimum, ([\d.]+) ms$",
+        text, re.M,
+    )
+    n = len(statuses)
+    rows = [
+        "| | iterations (all %d) | `Optimal` | not at the published optimum | time for all %d "
+        "(one run) |" % (n, n),
+        "|---|---:|---:|---:|---:|",
+    ]
+    for b, (name, (iterations, off, ms)) in enumerate(
+        zip(["sturdy-nlp", "ripopt %s" % version], totals)
+    ):
+        optimal = sum(s[b] == "Optimal" for s in statuses)
+        if b == 0:
+            iterations += " (restoration iterations included)"
+        rows.append("| %s | %s | %d | %s | %s ms |" % (name, iterations, optimal, off, ms))
+    different = re.findall(r"^  (HS\d+): the backends reach different optima \((\S+) vs (\S+)\)",
+                           text, re.M)
+    agree = "Where both end `Optimal`, they agree on the objective to 1e-6"
+    if different:
+        agree += " except " + ", ".join(
+            "%s (%.8g vs %.8g)" % (p, float(a), float(b)) for p, a, b in different
+        )
+    return "\n".join(rows) + "\n\n" + agree + "."
+
+
 def replace(doc, name, table):
     begin, end = "<!-- benchmarks.py: %s -->" % name, "<!-- /benchmarks.py -->"
     at = doc.find(begin)
@@ -253,8 +616,15 @@ def replace(doc, name, table):
     return doc[: at + len(begin)] + "\n" + table + "\n" + doc[stop:]
 
 
+SECTIONS = ["machine", "tasks", "robust", "ipopt", "library", "dynamics", "instructions", "ad",
+            "lanes", "solver", "kkt", "simplicial", "ripopt"]
+
+
 def main():
-    wanted = sys.argv[1:] or ["machine", "tasks", "robust", "library", "dynamics", "solver"]
+    wanted = sys.argv[1:] or SECTIONS
+    unknown = [w for w in wanted if w not in SECTIONS]
+    if unknown:
+        sys.exit("no section %s; the sections: %s" % (", ".join(unknown), " ".join(SECTIONS)))
     runs = int(os.environ.get("RUNS", "5"))
     run(["cargo", "build", "--release", "-q", "-p", "sturdy-cli"])
     tables = {}
@@ -266,12 +636,26 @@ def main():
             tables["tasks"] = tasks_table(measured)
         if "robust" in wanted:
             tables["robust"] = robust_table(measured)
+    if "ipopt" in wanted:
+        tables["ipopt"] = ipopt_table()
     if "library" in wanted:
         tables["library"] = library_table(runs + 4)
     if "dynamics" in wanted:
         tables.update(dynamics_tables())
+    if "instructions" in wanted:
+        tables["instructions"] = instructions_table()
+    if "ad" in wanted:
+        tables["ad"] = ad_table()
+    if "lanes" in wanted:
+        tables["lanes"] = lanes_table()
     if "solver" in wanted:
         tables["solver"] = solver_table()
+    if "kkt" in wanted:
+        tables.update(kkt_texts(runs))
+    if "simplicial" in wanted:
+        tables["simplicial"] = simplicial_table(runs)
+    if "ripopt" in wanted:
+        tables["ripopt"] = ripopt_table()
     with open(DOC) as f:
         doc = f.read()
     for name, table in tables.items():
