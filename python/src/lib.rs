@@ -17,7 +17,9 @@ use pyo3::types::PyDict;
 
 use sturdy_dynamics::Data;
 use sturdy_model::{load_urdf_file, Model, ModelOptions};
-use sturdy_task::{load_task, solve_task, ResolvedTask, ResultFile};
+use sturdy_task::disturb::{reject, Push, PushDuration, Reaction, Strategy};
+use sturdy_task::task::{parse_task, resolve};
+use sturdy_task::{load_task, solve_task, ResolvedTask, ResultFile, Trajectory};
 
 pyo3::create_exception!(
     _sturdy,
@@ -42,6 +44,15 @@ impl Task {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Task> {
         let inner = py.detach(|| load_task(&path)).map_err(sturdy_error)?;
+        Ok(Task { inner })
+    }
+    /// Parses and checks a task from RON text, as if read from a file at `path` (relative paths
+    /// in it, the URDF's, start from that file's folder; messages name it).
+    #[staticmethod]
+    fn from_ron(py: Python<'_>, text: &str, path: PathBuf) -> PyResult<Task> {
+        let inner = py
+            .detach(|| parse_task(text, &path).and_then(|t| resolve(t, &path)))
+            .map_err(sturdy_error)?;
         Ok(Task { inner })
     }
     /// The task's name.
@@ -97,6 +108,8 @@ impl Task {
 /// A solved task: the trajectory at the knots, its status and the record of the solve.
 #[pyclass(module = "sturdy._sturdy", frozen)]
 struct Solution {
+    task: Py<Task>,
+    trajectory: Trajectory,
     result: ResultFile,
     converged: bool,
 }
@@ -202,6 +215,83 @@ impl Solution {
             .collect();
         Some(columns(py, &cols, r.rho_exact.len()))
     }
+    /// Re-plans the rest of the motion after a push on the centre of mass (Eq 37), warm-started
+    /// from this solution, as `sturdy disturb` does: `force` (N; x, z planar, x, y, z in 3D)
+    /// from knot `knot`, `duration` `"held"` to the end or `"knot"` at that knot only,
+    /// `strategy` `"robust"` (with the robustness term) or `"non-robust"`, `reaction`
+    /// `"next-knot"` (the push knot's torques as planned, the thesis's) or `"at-push"`. The
+    /// re-planned trajectory covers knots `knot..`.
+    #[pyo3(signature = (knot, force, duration = "held", strategy = "robust", reaction = "next-knot"))]
+    fn replan(
+        &self,
+        py: Python<'_>,
+        knot: usize,
+        force: &Bound<'_, PyAny>,
+        duration: &str,
+        strategy: &str,
+        reaction: &str,
+    ) -> PyResult<Solution> {
+        let task = &self.task.get().inner;
+        let knots = self.trajectory.t.len();
+        if knot >= knots {
+            return Err(PyValueError::new_err(format!(
+                "knot {knot}: the trajectory has {knots} knots"
+            )));
+        }
+        let push = Push {
+            knot,
+            force: vector(force, task.force_dim(), "force")?,
+            duration: match duration {
+                "held" => PushDuration::Held,
+                "knot" => PushDuration::Knot,
+                d => {
+                    return Err(PyValueError::new_err(format!(
+                        "duration {d:?}: \"held\" or \"knot\""
+                    )))
+                }
+            },
+            reaction: match reaction {
+                "next-knot" => Reaction::NextKnot,
+                "at-push" => Reaction::AtPush,
+                r => {
+                    return Err(PyValueError::new_err(format!(
+                        "reaction {r:?}: \"next-knot\" or \"at-push\""
+                    )))
+                }
+            },
+        };
+        let strategy = match strategy {
+            "robust" => Strategy::Robust,
+            "non-robust" => Strategy::NonRobust,
+            s => {
+                return Err(PyValueError::new_err(format!(
+                    "strategy {s:?}: \"robust\" or \"non-robust\""
+                )))
+            }
+        };
+        reset_log_levels();
+        let reference = &self.trajectory;
+        let replanned = py
+            .detach(|| reject(task, reference, &push, strategy))
+            .map_err(sturdy_error)?;
+        let result = ResultFile::new(&replanned.task, &replanned.outcome);
+        Ok(Solution {
+            converged: replanned.outcome.converged(),
+            trajectory: replanned.outcome.trajectory,
+            result,
+            task: Py::new(
+                py,
+                Task {
+                    inner: replanned.task,
+                },
+            )?,
+        })
+    }
+    /// The task this solution solves (for a re-plan, the re-plan's: knots from the push on).
+    #[getter]
+    fn task(&self, py: Python<'_>) -> Py<Task> {
+        self.task.clone_ref(py)
+    }
     /// result.json's text, as `sturdy solve` writes it (stages, check, bounds, every column).
     fn json(&self) -> PyResult<String> {
         serde_json::to_string_pretty(&self.result).map_err(sturdy_error)
@@ -228,27 +318,29 @@ static LOG_LEVELS: std::sync::OnceLock<pyo3_log::ResetHandle> = std::sync::OnceL
 /// solve` does; the solver's log goes to Python's `logging`.
 #[pyfunction]
 fn solve(py: Python<'_>, task: &Bound<'_, PyAny>) -> PyResult<Solution> {
-    let loaded;
-    let task: &ResolvedTask = match task.cast::<Task>() {
-        Ok(t) => {
-            loaded = t.clone().unbind();
-            &loaded.get().inner
-        }
+    let task: Py<Task> = match task.cast::<Task>() {
+        Ok(t) => t.clone().unbind(),
         Err(_) => {
             let path: PathBuf = task.extract()?;
-            loaded = Py::new(py, Task::load(py, path)?)?;
-            &loaded.get().inner
+            Py::new(py, Task::load(py, path)?)?
         }
     };
+    reset_log_levels();
+    let resolved = &task.get().inner;
+    let outcome = py.detach(|| solve_task(resolved)).map_err(sturdy_error)?;
+    let result = ResultFile::new(resolved, &outcome);
+    Ok(Solution {
+        converged: outcome.converged(),
+        trajectory: outcome.trajectory,
+        result,
+        task,
+    })
+}
+
+fn reset_log_levels() {
     if let Some(levels) = LOG_LEVELS.get() {
         levels.reset();
     }
-    let outcome = py.detach(|| solve_task(task)).map_err(sturdy_error)?;
-    let result = ResultFile::new(task, &outcome);
-    Ok(Solution {
-        result,
-        converged: outcome.converged(),
-    })
 }
 
 /// A robot model from its URDF, with the rigid-body algorithms on numpy arrays.

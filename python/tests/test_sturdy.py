@@ -77,6 +77,40 @@ def test_a_solve_from_python_equals_the_command_lines_to_the_bit(stand):
     assert [s["iterations"] for s in mine["stages"]] == [s["iterations"] for s in cli["stages"]]
 
 
+def test_a_replan_after_a_push_equals_sturdy_disturb_to_the_bit(stand):
+    _, sol = stand
+    re = sol.replan(10, [30.0, 0.0], duration="knot", strategy="non-robust")
+    assert re.success
+    # The re-plan covers the knots from the push on and starts from the reference's state.
+    np.testing.assert_array_equal(re.t, sol.t[10:])
+    np.testing.assert_array_equal(re.q[0], sol.q[10])
+    np.testing.assert_array_equal(re.v[0], sol.v[10])
+    assert re.task.name == sol.task.name
+    with tempfile.TemporaryDirectory() as out:
+        cargo(
+            "run", "--release", "-q", "--", "disturb", STAND, "--knot", "10", "--direction", "1,0",
+            "--magnitude", "30", "--duration", "knot", "--strategy", "non-robust", "--out", out,
+        )
+        with open(os.path.join(out, "trajectory.csv")) as f:
+            assert f.read() == re.csv()
+    with pytest.raises(ValueError, match="knot 51: the trajectory has 51 knots"):
+        sol.replan(51, [30.0, 0.0])
+    with pytest.raises(ValueError, match="force: length 3"):
+        sol.replan(10, [30.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="strategy"):
+        sol.replan(10, [30.0, 0.0], strategy="robustly")
+
+
+def test_a_task_from_ron_text_equals_the_file():
+    with open(STAND) as f:
+        text = f.read()
+    task = sturdy.Task.from_ron(text, STAND)
+    assert task.name == "stand_shift"
+    np.testing.assert_array_equal(sturdy.solve(task).q, sturdy.solve(STAND).q)
+    with pytest.raises(sturdy.SturdyError, match=r"in_code.ron:1:5: Unexpected end of RON"):
+        sturdy.Task.from_ron("Task(", os.path.join(ROOT, "tasks", "in_code.ron"))
+
+
 def test_a_robust_task_returns_rho_and_the_suf_direction():
     path = os.path.join(ROOT, "tasks", "stand_shift_robust.ron")
     sol = sturdy.solve(sturdy.Task.load(path))
