@@ -1,6 +1,6 @@
 //! The Python bindings' tests (python/tests, pytest) from the test command: the package built
 //! with maturin and installed into a virtual environment under target/, then pytest on it.
-//! The first run downloads maturin, numpy and pytest from PyPI.
+//! The first run downloads maturin, numpy, pytest and mujoco from PyPI.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,7 +31,7 @@ fn the_python_bindings_pass_their_tests() {
     if !python.exists() {
         run(Command::new("python3").arg("-m").arg("venv").arg(&venv));
     }
-    run(Command::new(&python).args(["-m", "pip", "install", "-q", "./python", "pytest"]));
+    run(Command::new(&python).args(["-m", "pip", "install", "-q", "./python[test,sim]"]));
     run(Command::new(&python).args([
         "-m",
         "pytest",

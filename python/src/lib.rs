@@ -90,6 +90,45 @@ impl Task {
     fn contacts(&self) -> Vec<String> {
         self.inner.contacts.iter().map(|c| c.name.clone()).collect()
     }
+    /// The robot's URDF (resolved from the task file's folder).
+    #[getter]
+    fn urdf(&self) -> PathBuf {
+        self.inner.urdf_path.clone()
+    }
+    /// The friction coefficient of the contacts.
+    #[getter]
+    fn friction(&self) -> f64 {
+        self.inner.task.friction
+    }
+    /// Each contact point as (name, body, position in the body's frame): the body is the URDF
+    /// link it moves with (fixed links merged into their parents, as MuJoCo's URDF import does).
+    #[getter]
+    fn contact_points(&self) -> Vec<(String, String, [f64; 3])> {
+        let model = &self.inner.model;
+        self.inner
+            .contacts
+            .iter()
+            .map(|c| {
+                let (body, p) = c.on_body(model);
+                let body =
+                    body.map_or_else(|| "world".to_string(), |b| model.bodies[b].name.clone());
+                (c.name.clone(), body, [p.x(), p.y(), p.z()])
+            })
+            .collect()
+    }
+    /// Whether each contact point is in stance at each knot: contact name to a bool array of
+    /// shape (knots,).
+    #[getter]
+    fn stance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        for (c, point) in self.inner.contacts.iter().enumerate() {
+            let flags: Vec<bool> = (0..self.inner.times.len())
+                .map(|k| self.inner.schedule.in_stance(c, k))
+                .collect();
+            out.set_item(&point.name, PyArray1::from_vec(py, flags))?;
+        }
+        Ok(out)
+    }
     /// Components of a contact force: 2 (x, z) on a planar robot, 3 in 3D.
     #[getter]
     fn force_dim(&self) -> usize {

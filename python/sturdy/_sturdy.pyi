@@ -1,7 +1,7 @@
 """Type stubs of the Rust module ``sturdy._sturdy`` (python/src/lib.rs)."""
 
 from os import PathLike
-from typing import Dict, List, Optional, Union
+from typing import Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +35,14 @@ class Task:
     def contacts(self) -> List[str]: ...
     @property
     def force_dim(self) -> int: ...
+    @property
+    def urdf(self) -> str: ...
+    @property
+    def friction(self) -> float: ...
+    @property
+    def contact_points(self) -> List[Tuple[str, str, List[float]]]: ...
+    @property
+    def stance(self) -> Dict[str, npt.NDArray[np.bool_]]: ...
 
 class Solution:
     """A solved task: the trajectory at the knots, its status and the record of the solve."""
