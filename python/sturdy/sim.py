@@ -123,68 +123,90 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
     names = _quantities(task)
     model, spheres = build_model(task, timestep)
     data = mujoco.MjData(model)
-    times, qp, vp, up = solution.t, solution.q, solution.v, solution.u
     actuated = [names.index(n) for n in task.u_names]
     height = names.index("base_z") if "base_z" in names else None
     if fall_height is None and height is not None:
-        fall_height = 0.7 * qp[:, height].min()
-    stance = task.stance
+        fall_height = 0.7 * solution.q[:, height].min()
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, _base_body(model))
-    data.qpos[:] = qp[0]
-    data.qvel[:] = vp[0]
+    watch = _Watch(model, spheres, task.stance, solution.t, tolerance)
+    data.qpos[:] = solution.q[0]
+    data.qvel[:] = solution.v[0]
     mujoco.mj_forward(model, data)
-    sphere_geoms = set(spheres.values())
-    ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
-    touchdown: Dict[str, np.ndarray] = {}
-    max_slip = max_lift = 0.0
-    failure = None
-    end = times[-1] + hold
+    end = solution.t[-1] + hold
     ts, qs = [], []
     step = 0
-    while data.time < end and failure is None:
-        t = data.time
-        q_ref, v_ref, u_ref = (_interpolate(t, times, x) for x in (qp, vp, up))
-        if t >= times[-1]:
-            v_ref = np.zeros_like(v_ref)
-        tau = np.zeros(model.nv)
-        for j, dof in enumerate(actuated):
-            tau[dof] = u_ref[j] + kp * (q_ref[dof] - data.qpos[dof]) + kd * (v_ref[dof] - data.qvel[dof])
-        data.qfrc_applied[:] = tau
+    while data.time < end and watch.failure is None:
+        data.qfrc_applied[:] = _joint_pd(solution, data, actuated, kp, kd)
         data.xfrc_applied[:] = 0.0
-        if push is not None and push.time <= t < push.time + push.duration:
-            f = np.zeros(3)
-            if len(push.force) == 2:
-                f[0], f[2] = push.force
-            else:
-                f[:] = push.force
-            data.xfrc_applied[base, :3] = f
+        if push is not None and push.time <= data.time < push.time + push.duration:
+            data.xfrc_applied[base, :3] = _world_force(push.force)
         mujoco.mj_step(model, data)
         step += 1
         if step % record_every == 0:
             ts.append(data.time)
             qs.append(data.qpos.copy())
-        # The verdict.
         if height is not None and data.qpos[height] < fall_height:
-            failure = "the base fell below %.2f m at t = %.3f s" % (fall_height, data.time)
+            watch.failure = "the base fell below %.2f m at t = %.3f s" % (fall_height, data.time)
+        watch.check(data)
+    return Run(t=np.array(ts), q=np.array(qs), fell=watch.failure is not None,
+               failure=watch.failure, max_slip=watch.max_slip, max_lift=watch.max_lift,
+               gains={"kp": kp, "kd": kd})
+
+
+def _joint_pd(solution, data, actuated, kp, kd):
+    """The planned torques plus joint PD towards the planned state at ``data.time`` (after the
+    plan: its final pose at rest)."""
+    t, times = data.time, solution.t
+    q_ref, v_ref, u_ref = (_interpolate(t, times, x) for x in (solution.q, solution.v, solution.u))
+    if t >= times[-1]:
+        v_ref = np.zeros_like(v_ref)
+    tau = np.zeros(len(data.qvel))
+    for j, dof in enumerate(actuated):
+        tau[dof] = u_ref[j] + kp * (q_ref[dof] - data.qpos[dof]) + kd * (v_ref[dof] - data.qvel[dof])
+    return tau
+
+
+def _world_force(force):
+    """A push's force as a world 3-vector (x, z on a planar robot)."""
+    f = np.zeros(3)
+    if len(force) == 2:
+        f[0], f[2] = force
+    else:
+        f[:] = force
+    return f
+
+
+class _Watch:
+    """The verdict on the contacts, step by step: a non-contact geom on the ground, or a point
+    in stance (by the plan's schedule) that slid or lifted from where it touched down."""
+
+    def __init__(self, model, spheres, stance, times, tolerance):
+        self.model, self.spheres, self.stance, self.times = model, spheres, stance, times
+        self.tolerance = tolerance
+        self.ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+        self.sphere_geoms = set(spheres.values())
+        self.touchdown = {}
+        self.max_slip = self.max_lift = 0.0
+        self.failure = None
+
+    def check(self, data):
         for c in data.contact[: data.ncon]:
-            other = c.geom2 if c.geom1 == ground else c.geom1 if c.geom2 == ground else None
-            if other is not None and other not in sphere_geoms:
-                failure = "%s touched the ground at t = %.3f s" % (model.geom(other).name, data.time)
-        k = min(int(np.searchsorted(times, data.time, side="right")) - 1, len(times) - 1)
-        for name, gid in spheres.items():
-            p = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
-            if not stance[name][k]:
-                touchdown.pop(name, None)
+            other = c.geom2 if c.geom1 == self.ground else c.geom1 if c.geom2 == self.ground else None
+            if other is not None and other not in self.sphere_geoms and self.failure is None:
+                self.failure = "%s touched the ground at t = %.3f s" % (self.model.geom(other).name, data.time)
+        k = min(int(np.searchsorted(self.times, data.time, side="right")) - 1, len(self.times) - 1)
+        for name, gid in self.spheres.items():
+            if not self.stance[name][k]:
+                self.touchdown.pop(name, None)
                 continue
-            p0 = touchdown.setdefault(name, p.copy())
+            p = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
+            p0 = self.touchdown.setdefault(name, p.copy())
             slip = float(np.linalg.norm((p - p0)[:2]))
             lift = float(p[2] - min(p0[2], 0.0))
-            max_slip, max_lift = max(max_slip, slip), max(max_lift, lift)
-            if failure is None and (slip > tolerance or lift > tolerance):
-                failure = "stance point %s %s by %.1f mm at t = %.3f s" % (
-                    name, "slid" if slip > tolerance else "lifted", 1e3 * max(slip, lift), data.time)
-    return Run(t=np.array(ts), q=np.array(qs), fell=failure is not None, failure=failure,
-               max_slip=max_slip, max_lift=max_lift, gains={"kp": kp, "kd": kd})
+            self.max_slip, self.max_lift = max(self.max_slip, slip), max(self.max_lift, lift)
+            if self.failure is None and (slip > self.tolerance or lift > self.tolerance):
+                self.failure = "stance point %s %s by %.1f mm at t = %.3f s" % (
+                    name, "slid" if slip > self.tolerance else "lifted", 1e3 * max(slip, lift), data.time)
 
 
 def _base_body(model):
