@@ -12,8 +12,9 @@ MuJoCo's own importer; links without mass (a planar base's x and z carriers) get
 bound (``boundmass``, ``boundinertia``: 1e-6 kg, 1e-10 kg m²). A planar URDF (its base as
 slide-slide-hinge joints) stays planar: MuJoCo has no other degrees of freedom.
 
-Controller: the planned torques fed forward, plus joint PD on the actuated joints towards the
-planned q and v (linear interpolation between knots), at every simulation step. After the
+Controllers: ``"pd"``, the planned torques fed forward plus joint PD on the actuated joints
+towards the planned q and v (linear interpolation between knots), at every simulation step;
+``"qp"``, inverse dynamics with the planned contact forces (:class:`QpController`). After the
 plan's last knot the final pose is held for ``hold`` seconds (the planned final torques plus
 the PD), so that a robot still falling when the plan ends is seen to fall.
 """
@@ -31,6 +32,7 @@ except ImportError as e:  # pragma: no cover - the message is the point
 # Contact spheres: small against a foot, stiff contacts (time constant 5 ms, critical damping).
 SPHERE_RADIUS = 0.005
 SOLREF = (0.005, 1.0)
+IMPRATIO = 10.0
 
 
 @dataclass
@@ -60,8 +62,8 @@ class Run:
     max_slip: float
     #: The largest lift of a stance point above the ground while in stance (m).
     max_lift: float
-    #: Gains used: joint stiffness (N m/rad) and damping (N m s/rad).
-    gains: Dict[str, float] = field(default_factory=dict)
+    #: The controller and its gains (stiffness kp, damping kd).
+    gains: Dict[str, object] = field(default_factory=dict)
 
 
 def _quantities(task):
@@ -79,6 +81,12 @@ def build_model(task, timestep=5e-4):
     spec.compiler.boundinertia = 1e-10
     spec.option.timestep = timestep
     spec.option.gravity = [0.0, 0.0, -9.81]
+    # Elliptic friction cones with friction ten times stiffer than the normal direction: with
+    # MuJoCo's default pyramidal cones a stance point creeps under a steady tangential force
+    # (stand_shift_robust's right heel by 5 mm within 0.3 s under joint PD), far more than
+    # a foot on a floor (docs/closed_loop.md).
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = IMPRATIO
     ground = spec.worldbody.add_geom()
     ground.name = "ground"
     ground.type = mujoco.mjtGeom.mjGEOM_PLANE
@@ -113,10 +121,11 @@ def _interpolate(t, times, values):
 
 
 def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
-          fall_height=None, timestep=5e-4, record_every=10):
-    """Executes ``solution`` in MuJoCo with the feed-forward torques plus joint PD (``kp``,
-    ``kd`` on every actuated joint), applying ``push`` if given, and holds the final pose for
-    ``hold`` seconds. Failure: the base height coordinate below ``fall_height`` (default: 70 %
+          fall_height=None, timestep=5e-4, record_every=10, controller="pd"):
+    """Executes ``solution`` in MuJoCo, applying ``push`` if given, and holds the final pose for
+    ``hold`` seconds. ``controller`` ``"pd"``: the feed-forward torques plus joint PD (``kp``,
+    ``kd`` on every actuated joint); ``"qp"``: the inverse-dynamics QP (:class:`QpController`,
+    ``kp`` and ``kd`` its gains on every coordinate, the base's included). Failure: the base height coordinate below ``fall_height`` (default: 70 %
     of its planned lowest), a non-contact geom touching the ground, or a stance point moving
     more than ``tolerance`` (m) from where it touched down or lifting above it."""
     task = solution.task
@@ -129,6 +138,14 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
         fall_height = 0.7 * solution.q[:, height].min()
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, _base_body(model))
     watch = _Watch(model, spheres, task.stance, solution.t, tolerance)
+    if controller == "qp":
+        qp = QpController(solution, model, spheres, kp=kp, kd=kd)
+        control = qp.torques
+    elif controller == "pd":
+        def control(data):
+            return _joint_pd(solution, data, actuated, kp, kd)
+    else:
+        raise ValueError("controller %r: \"pd\" or \"qp\"" % controller)
     data.qpos[:] = solution.q[0]
     data.qvel[:] = solution.v[0]
     mujoco.mj_forward(model, data)
@@ -136,7 +153,7 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
     ts, qs = [], []
     step = 0
     while data.time < end and watch.failure is None:
-        data.qfrc_applied[:] = _joint_pd(solution, data, actuated, kp, kd)
+        data.qfrc_applied[:] = control(data)
         data.xfrc_applied[:] = 0.0
         if push is not None and push.time <= data.time < push.time + push.duration:
             data.xfrc_applied[base, :3] = _world_force(push.force)
@@ -150,7 +167,7 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
         watch.check(data)
     return Run(t=np.array(ts), q=np.array(qs), fell=watch.failure is not None,
                failure=watch.failure, max_slip=watch.max_slip, max_lift=watch.max_lift,
-               gains={"kp": kp, "kd": kd})
+               gains={"kp": kp, "kd": kd, "controller": controller})
 
 
 def _joint_pd(solution, data, actuated, kp, kd):
@@ -207,6 +224,134 @@ class _Watch:
             if self.failure is None and (slip > self.tolerance or lift > self.tolerance):
                 self.failure = "stance point %s %s by %.1f mm at t = %.3f s" % (
                     name, "slid" if slip > self.tolerance else "lifted", 1e3 * max(slip, lift), data.time)
+
+
+class QpController:
+    """Inverse dynamics with the planned contact forces, one small QP per control step (solved
+    by quadprog, Goldfarb and Idnani's dual active-set method):
+
+        min  |a - a_des|² + w_c Σ_c |J_c a + J̇_c v + k_c (p_c - p_c0)|² + w_λ |λ - λ_plan|²
+             + w_u |u - u_plan|²
+        s.t. M a + h = Sᵀ u + Σ_c J_cᵀ λ_c,   |λ_x| <= μ λ_z,  λ_z >= 0,  |u| <= ū
+
+    with ``a_des = a_plan + kp (q_plan - q) + kd (v_plan - v)`` on every coordinate (the base's
+    too: the feedback that balances), the plan's stance points as contacts, their accelerations
+    pulled to zero drift from where they touched down. Four points on two flat feet are
+    statically indeterminate: the QP resolves the split by tracking the planned λ; the
+    simulator's compliant contacts make their own split of the forces the torques produce."""
+
+    def __init__(self, solution, model, spheres, kp=100.0, kd=20.0, w_contact=1e3,
+                 w_force=1e-4, w_torque=1e-4, k_contact=100.0, every=2):
+        import quadprog  # noqa: F401  (fails here, not mid-run, where it is missing)
+
+        self.sol, self.model, self.spheres = solution, model, spheres
+        self.kp, self.kd, self.every = kp, kd, every
+        self.w = (w_contact, w_force, w_torque, k_contact)
+        task = solution.task
+        self.mu = task.friction
+        names = list(task.q_names)
+        self.actuated = [names.index(n) for n in task.u_names]
+        limits = _torque_limits(solution)
+        self.u_max = np.array([limits.get(n, np.inf) for n in task.u_names])
+        self.stance = task.stance
+        self.contacts = [name for name, _, _ in task.contact_points]
+        self.bodies = {name: model.body(body).id for name, body, _ in task.contact_points}
+        self.touchdown = {}
+        self.tau = np.zeros(model.nv)
+        self.calls = 0
+
+    def torques(self, data):
+        """The joint torques to apply (held for ``every`` simulation steps)."""
+        if self.calls % self.every == 0:
+            self.tau = self._solve(data)
+        self.calls += 1
+        return self.tau
+
+    def _solve(self, data):
+        import quadprog
+
+        m, sol = self.model, self.sol
+        w_c, w_f, w_u, k_c = self.w
+        t, times = data.time, sol.t
+        q_ref, v_ref, a_ref, u_ref = (_interpolate(t, times, x) for x in (sol.q, sol.v, sol.a, sol.u))
+        after = t >= times[-1]
+        if after:
+            v_ref, a_ref = np.zeros_like(v_ref), np.zeros_like(a_ref)
+        mujoco.mj_forward(m, data)
+        nv, nu = m.nv, len(self.actuated)
+        big_m = np.zeros((nv, nv))
+        mujoco.mj_fullM(m, data, big_m)
+        h = data.qfrc_bias.copy()
+        k = min(int(np.searchsorted(times, t, side="right")) - 1, len(times) - 1)
+        active = [c for c in self.contacts if self.stance[c][k]]
+        for c in self.contacts:
+            if c not in active:
+                self.touchdown.pop(c, None)
+        nc = len(active)
+        n = nv + nu + 2 * nc
+        a_des = a_ref + self.kp * (q_ref - data.qpos) + self.kd * (v_ref - data.qvel)
+        # Cost ½ xᵀ P x − cᵀ x over x = (a, u, λ).
+        p_mat = np.zeros((n, n))
+        c_vec = np.zeros(n)
+        p_mat[:nv, :nv] += np.eye(nv)
+        c_vec[:nv] += a_des
+        p_mat[nv:nv + nu, nv:nv + nu] += w_u * np.eye(nu)
+        c_vec[nv:nv + nu] += w_u * u_ref
+        lam_plan = _interpolate(t, times, np.hstack([sol.forces[c] for c in self.contacts]))
+        eq = np.zeros((nv, n))
+        eq[:, :nv] = big_m
+        for j, dof in enumerate(self.actuated):
+            eq[dof, nv + j] = -1.0
+        ineq_rows, ineq_rhs = [], []
+        jacp, jacr = np.zeros((3, nv)), np.zeros((3, nv))
+        djacp, djacr = np.zeros((3, nv)), np.zeros((3, nv))
+        for i, c in enumerate(active):
+            gid = self.spheres[c]
+            point = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
+            p0 = self.touchdown.setdefault(c, point.copy())
+            mujoco.mj_jac(m, data, jacp, jacr, point, self.bodies[c])
+            mujoco.mj_jacDot(m, data, djacp, djacr, point, self.bodies[c])
+            jc = jacp[[0, 2], :]
+            drift = djacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
+            # w_c |J_c a + drift|²
+            p_mat[:nv, :nv] += w_c * jc.T @ jc
+            c_vec[:nv] -= w_c * jc.T @ drift
+            col = nv + nu + 2 * i
+            eq[:, col:col + 2] = -jc.T
+            lp = lam_plan[2 * self.contacts.index(c):2 * self.contacts.index(c) + 2]
+            p_mat[col:col + 2, col:col + 2] += w_f * np.eye(2)
+            c_vec[col:col + 2] += w_f * lp
+            for sx in (1.0, -1.0):  # μ λ_z ∓ λ_x >= 0
+                row = np.zeros(n)
+                row[col], row[col + 1] = -sx, self.mu
+                ineq_rows.append(row)
+                ineq_rhs.append(0.0)
+            row = np.zeros(n)
+            row[col + 1] = 1.0
+            ineq_rows.append(row)
+            ineq_rhs.append(0.0)
+        for j in range(nu):
+            if np.isfinite(self.u_max[j]):
+                for sign in (1.0, -1.0):  # ū ∓ u >= 0
+                    row = np.zeros(n)
+                    row[nv + j] = -sign
+                    ineq_rows.append(row)
+                    ineq_rhs.append(-self.u_max[j])
+        constraints = np.vstack([eq] + ([np.array(ineq_rows)] if ineq_rows else []))
+        rhs = np.concatenate([-h, np.array(ineq_rhs)])
+        # A tiny ridge keeps P positive definite where a coordinate has no cost of its own.
+        x = quadprog.solve_qp(p_mat + 1e-9 * np.eye(n), c_vec, constraints.T, rhs, meq=nv)[0]
+        tau = np.zeros(nv)
+        for j, dof in enumerate(self.actuated):
+            tau[dof] = x[nv + j]
+        return tau
+
+
+def _torque_limits(solution):
+    """The task's resolved torque limits by actuated joint (from result.json)."""
+    import json
+
+    return json.loads(solution.json())["bounds"]["torque"]
 
 
 def _base_body(model):

@@ -37,3 +37,13 @@ def test_a_small_push_is_survived_and_a_large_one_is_not(stand):
     assert not small.fell, small.failure
     large = sim.track(stand, push=sim.Push(time=0.5, force=(500.0, 0.0), duration=0.1), hold=1.0)
     assert large.fell and "stance point" in large.failure
+
+
+def test_the_qp_controller_rejects_a_push_joint_pd_does_not(stand):
+    push = sim.Push(time=0.5, force=(120.0, 0.0), duration=0.1)
+    qp = sim.track(stand, push=push, controller="qp", kp=100.0, kd=20.0, hold=1.5)
+    assert not qp.fell, qp.failure
+    pd = sim.track(stand, push=push, hold=1.5)
+    assert pd.fell
+    with pytest.raises(ValueError, match="controller"):
+        sim.track(stand, controller="lqr")
