@@ -256,6 +256,10 @@ class QpController:
         self.stance = task.stance
         self.contacts = [name for name, _, _ in task.contact_points]
         self.bodies = {name: model.body(body).id for name, body, _ in task.contact_points}
+        # The planned forces of every contact side by side, (knots, 2 · contacts).
+        self.lam_plan = np.hstack([solution.forces[c] for c in self.contacts])
+        self.jacp, self.jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        self.mass_matrix = np.zeros((model.nv, model.nv))
         self.touchdown = {}
         self.tau = np.zeros(model.nv)
         self.calls = 0
@@ -270,81 +274,78 @@ class QpController:
     def _solve(self, data):
         import quadprog
 
-        m, sol = self.model, self.sol
-        w_c, w_f, w_u, k_c = self.w
-        t, times = data.time, sol.t
-        q_ref, v_ref, a_ref, u_ref = (_interpolate(t, times, x) for x in (sol.q, sol.v, sol.a, sol.u))
-        after = t >= times[-1]
-        if after:
-            v_ref, a_ref = np.zeros_like(v_ref), np.zeros_like(a_ref)
+        m, nv, nu = self.model, self.model.nv, len(self.actuated)
         mujoco.mj_forward(m, data)
-        nv, nu = m.nv, len(self.actuated)
-        big_m = np.zeros((nv, nv))
-        mujoco.mj_fullM(m, data, big_m)
-        h = data.qfrc_bias.copy()
-        k = min(int(np.searchsorted(times, t, side="right")) - 1, len(times) - 1)
+        a_des, u_ref, lam_ref, k = self._reference(data)
         active = [c for c in self.contacts if self.stance[c][k]]
         for c in self.contacts:
             if c not in active:
                 self.touchdown.pop(c, None)
-        nc = len(active)
-        n = nv + nu + 2 * nc
-        a_des = a_ref + self.kp * (q_ref - data.qpos) + self.kd * (v_ref - data.qvel)
-        # Cost ½ xᵀ P x − cᵀ x over x = (a, u, λ).
-        p_mat = np.zeros((n, n))
-        c_vec = np.zeros(n)
-        p_mat[:nv, :nv] += np.eye(nv)
-        c_vec[:nv] += a_des
-        p_mat[nv:nv + nu, nv:nv + nu] += w_u * np.eye(nu)
-        c_vec[nv:nv + nu] += w_u * u_ref
-        lam_plan = _interpolate(t, times, np.hstack([sol.forces[c] for c in self.contacts]))
+        n = nv + nu + 2 * len(active)
+        w_c, w_f, w_u, _ = self.w
+        # Cost ½ xᵀ P x − cᵀ x over x = (a, u, λ of the active points).
+        p_mat, c_vec = np.zeros((n, n)), np.zeros(n)
+        p_mat[:nv, :nv] = np.eye(nv)
+        c_vec[:nv] = a_des
+        p_mat[nv:nv + nu, nv:nv + nu] = w_u * np.eye(nu)
+        c_vec[nv:nv + nu] = w_u * u_ref
+        # Dynamics: M a − Sᵀ u − Σ J_cᵀ λ_c = −h.
         eq = np.zeros((nv, n))
-        eq[:, :nv] = big_m
+        mujoco.mj_fullM(m, data, self.mass_matrix)
+        eq[:, :nv] = self.mass_matrix
         for j, dof in enumerate(self.actuated):
             eq[dof, nv + j] = -1.0
-        ineq_rows, ineq_rhs = [], []
-        jacp, jacr = np.zeros((3, nv)), np.zeros((3, nv))
-        djacp, djacr = np.zeros((3, nv)), np.zeros((3, nv))
+        rows, rhs = [], []
         for i, c in enumerate(active):
-            gid = self.spheres[c]
-            point = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
-            p0 = self.touchdown.setdefault(c, point.copy())
-            mujoco.mj_jac(m, data, jacp, jacr, point, self.bodies[c])
-            mujoco.mj_jacDot(m, data, djacp, djacr, point, self.bodies[c])
-            jc = jacp[[0, 2], :]
-            drift = djacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
-            # w_c |J_c a + drift|²
+            jc, drift = self._contact(data, c)
             p_mat[:nv, :nv] += w_c * jc.T @ jc
             c_vec[:nv] -= w_c * jc.T @ drift
             col = nv + nu + 2 * i
             eq[:, col:col + 2] = -jc.T
-            lp = lam_plan[2 * self.contacts.index(c):2 * self.contacts.index(c) + 2]
-            p_mat[col:col + 2, col:col + 2] += w_f * np.eye(2)
-            c_vec[col:col + 2] += w_f * lp
-            for sx in (1.0, -1.0):  # μ λ_z ∓ λ_x >= 0
+            p_mat[col:col + 2, col:col + 2] = w_f * np.eye(2)
+            ci = self.contacts.index(c)
+            c_vec[col:col + 2] = w_f * lam_ref[2 * ci:2 * ci + 2]
+            for gx, gz in ((-1.0, self.mu), (1.0, self.mu), (0.0, 1.0)):
+                row = np.zeros(n)  # μ λ_z ∓ λ_x >= 0, λ_z >= 0
+                row[col], row[col + 1] = gx, gz
+                rows.append(row)
+                rhs.append(0.0)
+        for j in np.flatnonzero(np.isfinite(self.u_max)):
+            for sign in (1.0, -1.0):  # ū ∓ u >= 0
                 row = np.zeros(n)
-                row[col], row[col + 1] = -sx, self.mu
-                ineq_rows.append(row)
-                ineq_rhs.append(0.0)
-            row = np.zeros(n)
-            row[col + 1] = 1.0
-            ineq_rows.append(row)
-            ineq_rhs.append(0.0)
-        for j in range(nu):
-            if np.isfinite(self.u_max[j]):
-                for sign in (1.0, -1.0):  # ū ∓ u >= 0
-                    row = np.zeros(n)
-                    row[nv + j] = -sign
-                    ineq_rows.append(row)
-                    ineq_rhs.append(-self.u_max[j])
-        constraints = np.vstack([eq] + ([np.array(ineq_rows)] if ineq_rows else []))
-        rhs = np.concatenate([-h, np.array(ineq_rhs)])
+                row[nv + j] = -sign
+                rows.append(row)
+                rhs.append(-self.u_max[j])
+        constraints = np.vstack([eq] + rows)
+        bounds = np.concatenate([-data.qfrc_bias, rhs])
         # A tiny ridge keeps P positive definite where a coordinate has no cost of its own.
-        x = quadprog.solve_qp(p_mat + 1e-9 * np.eye(n), c_vec, constraints.T, rhs, meq=nv)[0]
+        x = quadprog.solve_qp(p_mat + 1e-9 * np.eye(n), c_vec, constraints.T, bounds, meq=nv)[0]
         tau = np.zeros(nv)
-        for j, dof in enumerate(self.actuated):
-            tau[dof] = x[nv + j]
+        tau[self.actuated] = x[nv:nv + nu]
         return tau
+
+    def _reference(self, data):
+        """The desired acceleration (plan plus feedback on every coordinate), the planned
+        torques and contact forces at ``data.time``, and the knot it falls in."""
+        sol, t = self.sol, data.time
+        q_ref, v_ref, a_ref, u_ref = (_interpolate(t, sol.t, x) for x in (sol.q, sol.v, sol.a, sol.u))
+        if t >= sol.t[-1]:
+            v_ref, a_ref = np.zeros_like(v_ref), np.zeros_like(a_ref)
+        a_des = a_ref + self.kp * (q_ref - data.qpos) + self.kd * (v_ref - data.qvel)
+        k = min(int(np.searchsorted(sol.t, t, side="right")) - 1, len(sol.t) - 1)
+        return a_des, u_ref, _interpolate(t, sol.t, self.lam_plan), k
+
+    def _contact(self, data, c):
+        """A stance point's x-z Jacobian rows and the drift its acceleration is pulled to cancel:
+        `J̇ v` plus a spring to where it touched down."""
+        m, k_c = self.model, self.w[3]
+        point = data.geom_xpos[self.spheres[c]] - np.array([0.0, 0.0, SPHERE_RADIUS])
+        p0 = self.touchdown.setdefault(c, point.copy())
+        mujoco.mj_jac(m, data, self.jacp, self.jacr, point, self.bodies[c])
+        jc = self.jacp[[0, 2], :].copy()
+        mujoco.mj_jacDot(m, data, self.jacp, self.jacr, point, self.bodies[c])
+        drift = self.jacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
+        return jc, drift
 
 
 def _torque_limits(solution):
