@@ -207,17 +207,22 @@ class _Watch:
         self.failure = None
 
     def check(self, data):
+        """Notes the step's slides and lifts; sets ``failure`` at the first violation."""
         for c in data.contact[: data.ncon]:
             other = c.geom2 if c.geom1 == self.ground else c.geom1 if c.geom2 == self.ground else None
             if other is not None and other not in self.sphere_geoms and self.failure is None:
                 self.failure = "%s touched the ground at t = %.3f s" % (self.model.geom(other).name, data.time)
         k = min(int(np.searchsorted(self.times, data.time, side="right")) - 1, len(self.times) - 1)
         for name, gid in self.spheres.items():
-            if not self.stance[name][k]:
+            if not _held(self.stance[name], k):
                 self.touchdown.pop(name, None)
                 continue
             p = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
-            p0 = self.touchdown.setdefault(name, p.copy())
+            if name not in self.touchdown:
+                if p[2] > self.tolerance:
+                    continue  # planned down, not yet down here: watched from its touch-down
+                self.touchdown[name] = p.copy()
+            p0 = self.touchdown[name]
             slip = float(np.linalg.norm((p - p0)[:2]))
             lift = float(p[2] - min(p0[2], 0.0))
             self.max_slip, self.max_lift = max(self.max_slip, slip), max(self.max_lift, lift)
@@ -277,7 +282,9 @@ class QpController:
         m, nv, nu = self.model, self.model.nv, len(self.actuated)
         mujoco.mj_forward(m, data)
         a_des, u_ref, lam_ref, k = self._reference(data)
-        active = [c for c in self.contacts if self.stance[c][k]]
+        # The points the plan holds down and that are down here (or were since the plan's
+        # touch-down): a late touch-down is not held in the air.
+        active = [c for c in self.contacts if _held(self.stance[c], k) and self._down(data, c)]
         for c in self.contacts:
             if c not in active:
                 self.touchdown.pop(c, None)
@@ -335,17 +342,30 @@ class QpController:
         k = min(int(np.searchsorted(sol.t, t, side="right")) - 1, len(sol.t) - 1)
         return a_des, u_ref, _interpolate(t, sol.t, self.lam_plan), k
 
+    def _down(self, data, c):
+        z = data.geom_xpos[self.spheres[c]][2] - SPHERE_RADIUS
+        return c in self.touchdown or z <= 1e-3
+
     def _contact(self, data, c):
         """A stance point's x-z Jacobian rows and the drift its acceleration is pulled to cancel:
         `J̇ v` plus a spring to where it touched down."""
         m, k_c = self.model, self.w[3]
         point = data.geom_xpos[self.spheres[c]] - np.array([0.0, 0.0, SPHERE_RADIUS])
-        p0 = self.touchdown.setdefault(c, point.copy())
+        # Held where it touched down, on the ground.
+        p0 = self.touchdown.setdefault(c, np.array([point[0], point[1], min(point[2], 0.0)]))
         mujoco.mj_jac(m, data, self.jacp, self.jacr, point, self.bodies[c])
         jc = self.jacp[[0, 2], :].copy()
         mujoco.mj_jacDot(m, data, self.jacp, self.jacr, point, self.bodies[c])
         drift = self.jacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
         return jc, drift
+
+
+def _held(stance, k):
+    """Whether a point in the plan holds the ground over the interval from knot ``k``: in
+    stance at both of its knots (at the last knot, at that knot). A point in stance at ``k``
+    only is lifting off during the interval; one in stance at ``k + 1`` only touches down at
+    its end."""
+    return bool(stance[k]) and (k + 1 >= len(stance) or bool(stance[k + 1]))
 
 
 def _torque_limits(solution):
