@@ -481,17 +481,9 @@ impl Robot {
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = &self.model;
-        let (q, v, a) = (
-            vector(q, m.nq, "q")?,
-            vector(v, m.nv, "v")?,
-            vector(a, m.nv, "a")?,
-        );
-        let mut data = Data::<f64>::new(m);
-        Ok(PyArray1::from_slice(
-            py,
-            sturdy_dynamics::rnea(m, &mut data, &q, &v, &a),
-        ))
+        let (q, v, a, mut data) = self.state(q, v, a, "a")?;
+        let tau = sturdy_dynamics::rnea(&self.model, &mut data, &q, &v, &a);
+        Ok(PyArray1::from_slice(py, tau))
     }
     /// The joint-space mass matrix `M(q)` (CRBA), shape (nv, nv).
     fn crba<'py>(
@@ -499,15 +491,10 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let m = &self.model;
-        let q = vector(q, m.nq, "q")?;
-        let mut data = Data::<f64>::new(m);
-        Ok(matrix(
-            py,
-            sturdy_dynamics::crba(m, &mut data, &q),
-            m.nv,
-            m.nv,
-        ))
+        let (q, mut data) = self.configuration(q)?;
+        let nv = self.model.nv;
+        let mass = sturdy_dynamics::crba(&self.model, &mut data, &q);
+        Ok(matrix(py, mass, nv, nv))
     }
     /// Forward dynamics `a = M(q)⁻¹ (τ − h(q, v))` (ABA), shape (nv,).
     fn aba<'py>(
@@ -517,17 +504,9 @@ impl Robot {
         v: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = &self.model;
-        let (q, v, tau) = (
-            vector(q, m.nq, "q")?,
-            vector(v, m.nv, "v")?,
-            vector(tau, m.nv, "tau")?,
-        );
-        let mut data = Data::<f64>::new(m);
-        Ok(PyArray1::from_slice(
-            py,
-            sturdy_dynamics::aba(m, &mut data, &q, &v, &tau),
-        ))
+        let (q, v, tau, mut data) = self.state(q, v, tau, "tau")?;
+        let a = sturdy_dynamics::aba(&self.model, &mut data, &q, &v, &tau);
+        Ok(PyArray1::from_slice(py, a))
     }
     /// The centre of mass in world coordinates (m), shape (3,).
     fn center_of_mass<'py>(
@@ -535,10 +514,8 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = &self.model;
-        let q = vector(q, m.nq, "q")?;
-        let mut data = Data::<f64>::new(m);
-        let c = sturdy_dynamics::center_of_mass(m, &mut data, &q);
+        let (q, mut data) = self.configuration(q)?;
+        let c = sturdy_dynamics::center_of_mass(&self.model, &mut data, &q);
         Ok(PyArray1::from_vec(py, vec![c.x(), c.y(), c.z()]))
     }
     /// The Jacobian of the centre of mass, shape (3, nv).
@@ -547,12 +524,11 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let m = &self.model;
-        let q = vector(q, m.nq, "q")?;
-        let mut data = Data::<f64>::new(m);
-        let mut out = vec![0.0; 3 * m.nv];
-        sturdy_dynamics::com_jacobian(m, &mut data, &q, &mut out);
-        Ok(matrix(py, &out, 3, m.nv))
+        let (q, mut data) = self.configuration(q)?;
+        let nv = self.model.nv;
+        let mut out = vec![0.0; 3 * nv];
+        sturdy_dynamics::com_jacobian(&self.model, &mut data, &q, &mut out);
+        Ok(matrix(py, &out, 3, nv))
     }
     /// The world-aligned Jacobian of frame `frame` at its origin (linear rows, then angular),
     /// shape (6, nv).
@@ -563,11 +539,10 @@ impl Robot {
         frame: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = &self.model;
-        let q = vector(q, m.nq, "q")?;
+        let (q, mut data) = self.configuration(q)?;
         let f = m
             .frame_index(frame)
             .ok_or_else(|| PyValueError::new_err(format!("no frame {frame:?} in the robot")))?;
-        let mut data = Data::<f64>::new(m);
         sturdy_dynamics::forward_kinematics(m, &mut data, &q);
         let mut out = vec![0.0; 6 * m.nv];
         sturdy_dynamics::frame_jacobian(m, &mut data, f, &mut out);
@@ -578,6 +553,29 @@ impl Robot {
             "Robot({:?}, nq={}, nv={})",
             self.model.name, self.model.nq, self.model.nv
         )
+    }
+}
+
+/// A state checked against a robot (`q`, `v` and a velocity-sized third) with its workspace.
+type State = (Vec<f64>, Vec<f64>, Vec<f64>, Data<f64>);
+
+impl Robot {
+    /// `q` checked against the model, with a workspace for it.
+    fn configuration(&self, q: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Data<f64>)> {
+        Ok((vector(q, self.model.nq, "q")?, Data::new(&self.model)))
+    }
+    /// `q`, `v` and a third vector of the velocity's size (named `what`) checked against the
+    /// model, with a workspace for them.
+    fn state(
+        &self,
+        q: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
+        what: &str,
+    ) -> PyResult<State> {
+        let (q, data) = self.configuration(q)?;
+        let nv = self.model.nv;
+        Ok((q, vector(v, nv, "v")?, vector(x, nv, what)?, data))
     }
 }
 

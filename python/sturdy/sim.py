@@ -217,7 +217,7 @@ class _Watch:
             if not _held(self.stance[name], k):
                 self.touchdown.pop(name, None)
                 continue
-            p = data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
+            p = _bottom(data, gid)
             if name not in self.touchdown:
                 if p[2] > self.tolerance:
                     continue  # planned down, not yet down here: watched from its touch-down
@@ -247,7 +247,9 @@ class QpController:
 
     def __init__(self, solution, model, spheres, kp=100.0, kd=20.0, w_contact=1e3,
                  w_force=1e-4, w_torque=1e-4, k_contact=100.0, every=2):
-        import quadprog  # noqa: F401  (fails here, not mid-run, where it is missing)
+        import quadprog  # here, so that a missing package fails before the run, not in it
+
+        self.solve_qp = quadprog.solve_qp
 
         self.sol, self.model, self.spheres = solution, model, spheres
         self.kp, self.kd, self.every = kp, kd, every
@@ -277,8 +279,6 @@ class QpController:
         return self.tau
 
     def _solve(self, data):
-        import quadprog
-
         m, nv, nu = self.model, self.model.nv, len(self.actuated)
         mujoco.mj_forward(m, data)
         a_des, u_ref, lam_ref, k = self._reference(data)
@@ -326,7 +326,7 @@ class QpController:
         constraints = np.vstack([eq] + rows)
         bounds = np.concatenate([-data.qfrc_bias, rhs])
         # A tiny ridge keeps P positive definite where a coordinate has no cost of its own.
-        x = quadprog.solve_qp(p_mat + 1e-9 * np.eye(n), c_vec, constraints.T, bounds, meq=nv)[0]
+        x = self.solve_qp(p_mat + 1e-9 * np.eye(n), c_vec, constraints.T, bounds, meq=nv)[0]
         tau = np.zeros(nv)
         tau[self.actuated] = x[nv:nv + nu]
         return tau
@@ -343,14 +343,13 @@ class QpController:
         return a_des, u_ref, _interpolate(t, sol.t, self.lam_plan), k
 
     def _down(self, data, c):
-        z = data.geom_xpos[self.spheres[c]][2] - SPHERE_RADIUS
-        return c in self.touchdown or z <= 1e-3
+        return c in self.touchdown or _bottom(data, self.spheres[c])[2] <= 1e-3
 
     def _contact(self, data, c):
         """A stance point's x-z Jacobian rows and the drift its acceleration is pulled to cancel:
         `J̇ v` plus a spring to where it touched down."""
         m, k_c = self.model, self.w[3]
-        point = data.geom_xpos[self.spheres[c]] - np.array([0.0, 0.0, SPHERE_RADIUS])
+        point = _bottom(data, self.spheres[c])
         # Held where it touched down, on the ground.
         p0 = self.touchdown.setdefault(c, np.array([point[0], point[1], min(point[2], 0.0)]))
         mujoco.mj_jac(m, data, self.jacp, self.jacr, point, self.bodies[c])
@@ -358,6 +357,11 @@ class QpController:
         mujoco.mj_jacDot(m, data, self.jacp, self.jacr, point, self.bodies[c])
         drift = self.jacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
         return jc, drift
+
+
+def _bottom(data, gid):
+    """The lowest point of contact sphere ``gid``: where the task's contact point is."""
+    return data.geom_xpos[gid] - np.array([0.0, 0.0, SPHERE_RADIUS])
 
 
 def _held(stance, k):

@@ -30,11 +30,18 @@ fn main() {
             .join(" ")
     };
     for line in std::io::stdin().lock().lines() {
-        let line = line.expect("stdin");
-        let x: Vec<f64> = line
+        let Ok(line) = line else {
+            eprintln!("stdin could not be read");
+            std::process::exit(1)
+        };
+        let Ok(x) = line
             .split_whitespace()
-            .map(|w| w.parse().expect("a number"))
-            .collect();
+            .map(str::parse)
+            .collect::<Result<Vec<f64>, _>>()
+        else {
+            eprintln!("not a line of numbers: {line:?}");
+            std::process::exit(1)
+        };
         if x.len() != nq + 3 * nv {
             eprintln!(
                 "a line holds {} numbers, not nq + 3 nv = {}",
