@@ -254,19 +254,30 @@ impl Solution {
             .collect();
         Some(columns(py, &cols, r.rho_exact.len()))
     }
+    /// The exact SUF radius ρ per knot (N, Eq 30) of this trajectory, whatever pipeline made it:
+    /// for a plain plan, the metric its robust counterpart maximises (the `rho` getter is the
+    /// robust pipeline's own).
+    fn metric<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let task = &self.task.get().inner;
+        let evaluation = py
+            .detach(|| sturdy_task::pipeline::robustness_metric(task, &self.trajectory))
+            .map_err(sturdy_error)?;
+        Ok(PyArray1::from_vec(py, evaluation.value))
+    }
     /// Re-plans the rest of the motion after a push on the centre of mass (Eq 37), warm-started
     /// from this solution, as `sturdy disturb` does: `force` (N; x, z planar, x, y, z in 3D)
-    /// from knot `knot`, `duration` `"held"` to the end or `"knot"` at that knot only,
+    /// from knot `knot`, `duration` `"held"` to the end, `"knot"` at that knot only or a
+    /// number of knots,
     /// `strategy` `"robust"` (with the robustness term) or `"non-robust"`, `reaction`
     /// `"next-knot"` (the push knot's torques as planned, the thesis's) or `"at-push"`. The
     /// re-planned trajectory covers knots `knot..`.
-    #[pyo3(signature = (knot, force, duration = "held", strategy = "robust", reaction = "next-knot"))]
+    #[pyo3(signature = (knot, force, duration = None, strategy = "robust", reaction = "next-knot"))]
     fn replan(
         &self,
         py: Python<'_>,
         knot: usize,
         force: &Bound<'_, PyAny>,
-        duration: &str,
+        duration: Option<&Bound<'_, PyAny>>,
         strategy: &str,
         reaction: &str,
     ) -> PyResult<Solution> {
@@ -280,15 +291,7 @@ impl Solution {
         let push = Push {
             knot,
             force: vector(force, task.force_dim(), "force")?,
-            duration: match duration {
-                "held" => PushDuration::Held,
-                "knot" => PushDuration::Knot,
-                d => {
-                    return Err(PyValueError::new_err(format!(
-                        "duration {d:?}: \"held\" or \"knot\""
-                    )))
-                }
-            },
+            duration: push_duration(duration)?,
             reaction: match reaction {
                 "next-knot" => Reaction::NextKnot,
                 "at-push" => Reaction::AtPush,
@@ -386,6 +389,28 @@ fn reset_log_levels() {
 #[pyclass(module = "sturdy._sturdy", frozen)]
 struct Robot {
     model: Model,
+}
+
+/// A push's duration from Python: `"held"` (the default), `"knot"` or a number of knots >= 1.
+fn push_duration(duration: Option<&Bound<'_, PyAny>>) -> PyResult<PushDuration> {
+    let Some(d) = duration else {
+        return Ok(PushDuration::Held);
+    };
+    if let Ok(n) = d.extract::<usize>() {
+        if n >= 1 {
+            return Ok(PushDuration::Knots(n));
+        }
+    } else if let Ok(s) = d.extract::<String>() {
+        match s.as_str() {
+            "held" => return Ok(PushDuration::Held),
+            "knot" => return Ok(PushDuration::Knot),
+            _ => {}
+        }
+    }
+    Err(PyValueError::new_err(format!(
+        "duration {}: \"held\", \"knot\" or a number of knots >= 1",
+        d.repr()?
+    )))
 }
 
 /// `x` (a numpy array, a list or a tuple of numbers) as a vector of length `n` without NaN,

@@ -69,11 +69,12 @@ class Solution:
     def suf_direction(self) -> Optional[npt.NDArray[np.float64]]: ...
     @property
     def task(self) -> Task: ...
+    def metric(self) -> npt.NDArray[np.float64]: ...
     def replan(
         self,
         knot: int,
         force: _Vector,
-        duration: str = "held",
+        duration: Union[str, int] = "held",
         strategy: str = "robust",
         reaction: str = "next-knot",
     ) -> "Solution": ...

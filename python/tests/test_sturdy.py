@@ -99,6 +99,25 @@ def test_a_replan_after_a_push_equals_sturdy_disturb_to_the_bit(stand):
         sol.replan(10, [30.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="strategy"):
         sol.replan(10, [30.0, 0.0], strategy="robustly")
+    # A push over a number of knots: one knot is "knot"; more differ from it and from "held".
+    assert sol.replan(10, [30.0, 0.0], duration=1, strategy="non-robust").csv() == re.csv()
+    four = sol.replan(10, [30.0, 0.0], duration=4, strategy="non-robust")
+    held = sol.replan(10, [30.0, 0.0], strategy="non-robust")
+    assert four.success and four.csv() not in (re.csv(), held.csv())
+    for bad in (0, -2, "twice", 1.5):
+        with pytest.raises(ValueError, match="duration"):
+            sol.replan(10, [30.0, 0.0], duration=bad)
+
+
+def test_the_metric_of_a_plan_is_its_exact_suf_radius(stand):
+    _, sol = stand
+    rho = sol.metric()
+    assert rho.shape == sol.t.shape and (rho > 0).all()
+    # The robust pipeline's own ρ is the same exact metric of its trajectory.
+    robust = sturdy.solve(os.path.join(ROOT, "tasks", "stand_shift_robust.ron"))
+    np.testing.assert_array_equal(robust.metric(), robust.rho)
+    # Robust against plain: the thesis's comparison (stand_shift_robust's ρ ≈ 300 N, the plain 57).
+    assert robust.rho.mean() > 4 * rho.mean()
 
 
 def test_a_task_from_ron_text_equals_the_file():

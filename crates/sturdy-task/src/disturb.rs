@@ -20,6 +20,9 @@ pub enum PushDuration {
     Held,
     /// At the IoD knot only.
     Knot,
+    /// Over this many knots from the IoD's (`Knots(1)` is `Knot`): a push of a given
+    /// duration, as a closed-loop re-plan meets it.
+    Knots(usize),
 }
 
 /// The rejection strategy: the re-plan's objective with or without the robustness term.
@@ -127,6 +130,7 @@ pub fn replan_task(
         push: (0..n - k0)
             .map(|k| match (push.duration, k) {
                 (PushDuration::Held, _) | (PushDuration::Knot, 0) => push.force.clone(),
+                (PushDuration::Knots(m), k) if k < m => push.force.clone(),
                 _ => zeros.clone(),
             })
             .collect(),
@@ -567,4 +571,40 @@ pub fn largest_push_nlp(
         constraint_violation: stage.constraint_violation,
         replan: Some((at_magnitude, trajectory)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The push in the re-plan's dynamics knot by knot: the force over the knots its duration
+    /// covers, zero after.
+    #[test]
+    fn a_push_acts_over_the_knots_its_duration_covers() {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tasks/stand_shift.ron");
+        let task = crate::load_task(&path).unwrap();
+        let reference = crate::trajectory::initial_guess(&task).unwrap();
+        let rows = |duration| {
+            let push = Push {
+                knot: 40,
+                force: vec![50.0, -10.0],
+                duration,
+                reaction: Reaction::NextKnot,
+            };
+            let sub = replan_task(&task, &reference, &push, Strategy::NonRobust).unwrap();
+            let rows = sub.replan.unwrap().push;
+            assert!(rows.iter().all(|f| *f == push.force || *f == [0.0, 0.0]));
+            rows.iter().map(|f| *f == push.force).collect::<Vec<bool>>()
+        };
+        let n = task.times.len() - 40;
+        assert_eq!(rows(PushDuration::Held), vec![true; n]);
+        let once: Vec<bool> = (0..n).map(|k| k == 0).collect();
+        assert_eq!(rows(PushDuration::Knot), once);
+        assert_eq!(rows(PushDuration::Knots(1)), once);
+        let three: Vec<bool> = (0..n).map(|k| k < 3).collect();
+        assert_eq!(rows(PushDuration::Knots(3)), three);
+        // Longer than the rest of the motion: held to the end.
+        assert_eq!(rows(PushDuration::Knots(1000)), vec![true; n]);
+    }
 }
