@@ -607,6 +607,16 @@ def ripopt_table():
     return "\n".join(rows) + "\n\n" + agree + "."
 
 
+def replan_table():
+    """`target/python-venv/bin/python python/benches/replan_latency.py`: the Eq 37 re-plan from
+    Python on the planar biped's tasks (the package installed into target/python-venv first)."""
+    python = os.path.join(ROOT, "target", "python-venv", "bin", "python")
+    if not os.path.exists(python):
+        run(["python3", "-m", "venv", os.path.join(ROOT, "target", "python-venv")])
+    run([python, "-m", "pip", "install", "-q", "./python"])
+    return run([python, os.path.join("python", "benches", "replan_latency.py")]).strip()
+
+
 def replace(doc, name, table):
     begin, end = "<!-- benchmarks.py: %s -->" % name, "<!-- /benchmarks.py -->"
     at = doc.find(begin)
@@ -617,7 +627,7 @@ def replace(doc, name, table):
 
 
 SECTIONS = ["machine", "tasks", "robust", "ipopt", "library", "dynamics", "instructions", "ad",
-            "lanes", "solver", "kkt", "simplicial", "ripopt"]
+            "lanes", "solver", "kkt", "simplicial", "ripopt", "replan"]
 
 
 def main():
@@ -656,6 +666,8 @@ def main():
         tables["simplicial"] = simplicial_table(runs)
     if "ripopt" in wanted:
         tables["ripopt"] = ripopt_table()
+    if "replan" in wanted:
+        tables["replan"] = replan_table()
     with open(DOC) as f:
         doc = f.read()
     for name, table in tables.items():

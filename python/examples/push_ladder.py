@@ -13,15 +13,16 @@ import sturdy.sim as sim
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 
-# The controllers and their gains on each coordinate (the QP's on the base's too).
-CONTROLLERS = [("pd", dict(kp=400.0, kd=40.0)), ("qp", dict(kp=100.0, kd=20.0))]
+# The controllers, at equal gains (the QP's on the base's coordinates too).
+CONTROLLERS = [("pd", dict(kp=400.0, kd=40.0)), ("qp", dict(kp=400.0, kd=40.0))]
 
 
 def ladder(sol, controller, gains, forces=(30.0, 60.0, 120.0, 250.0, 500.0), at=0.5, duration=0.1):
     print("%s (%s), %s kp %.0f, kd %.0f:" % (sol.task.name, sol.status, controller, gains["kp"], gains["kd"]))
     run = sim.track(sol, controller=controller, **gains)
-    print("  no push: %s" % (run.failure or "upright, stance points within %.2f mm" % (1e3 * max(run.max_slip, run.max_lift))))
-    if run.fell:
+    print("  no push: %s; stance points within %.2f mm" % (
+        run.failure or "upright", 1e3 * max(run.max_slip, run.max_lift)))
+    if not run.survived:
         return
     for f in forces:
         run = sim.track(sol, push=sim.Push(time=at, force=(f, 0.0), duration=duration),

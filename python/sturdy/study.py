@@ -168,8 +168,9 @@ def survival_table(rows, bin_width):
 
 
 def plot(table, path_stem, title):
-    """survival.png and .svg: survival rate (solid) and upright rate (dashed) against push
-    magnitude, over all directions, one panel per controller, one colour per plan."""
+    """survival.png and .svg: survival rate (solid) and upright rate (dotted) against push
+    magnitude, over all directions, one panel per controller, one colour per plan (the lighter
+    shade and square markers with re-planning)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -177,31 +178,34 @@ def plot(table, path_stem, title):
 
     rows = [r for r in table if r["sector"] == "all"]
     controllers = sorted({r["controller"] for r in rows})
-    series = sorted({(r["plan"], r["replan"]) for r in rows})
+    plans = sorted({r["plan"] for r in rows})
     fig, axes = plt.subplots(1, len(controllers), figsize=(4.2 * len(controllers), 3.4), sharey=True,
                              squeeze=False)
-    colours = plt.get_cmap("tab10")
+    colours = plt.get_cmap("tab20")
     for ax, ctl in zip(axes[0], controllers):
-        for i, (plan, rp) in enumerate(series):
-            rs = sorted((r for r in rows if r["controller"] == ctl and r["plan"] == plan and r["replan"] == rp),
-                        key=lambda r: r["magnitude_from"])
-            if not rs:
-                continue
-            x = [0.5 * (r["magnitude_from"] + r["magnitude_to"]) for r in rs]
-            label = plan + (" + re-plan" if rp != "none" else "")
-            ax.plot(x, [r["survival_rate"] for r in rs], "-o", ms=3, color=colours(i), label=label)
-            ax.plot(x, [r["upright_rate"] for r in rs], "--", color=colours(i), lw=1)
+        for i, plan in enumerate(plans):
+            for rp in ("none", "non-robust"):
+                rs = sorted((r for r in rows if (r["controller"], r["plan"], r["replan"]) == (ctl, plan, rp)),
+                            key=lambda r: r["magnitude_from"])
+                if not rs:
+                    continue
+                x = [0.5 * (r["magnitude_from"] + r["magnitude_to"]) for r in rs]
+                colour = colours(2 * i + (rp != "none"))
+                label = plan + (" + re-plan" if rp != "none" else "")
+                ax.plot(x, [r["survival_rate"] for r in rs], "-" + ("s" if rp != "none" else "o"), ms=3.5,
+                        color=colour, label=label)
+                ax.plot(x, [r["upright_rate"] for r in rs], ":", color=colour, lw=1.2)
         ax.set_title("%s controller" % ctl)
         ax.set_xlabel("push magnitude [N]")
         ax.set_ylim(-0.03, 1.03)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("survival rate (dashed: upright)")
+    axes[0][0].set_ylabel("survival rate (dotted: upright)")
     axes[0][-1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     for ext in ("png", "svg"):
-        tmp = "%s.%s.tmp" % (path_stem, ext)
-        fig.savefig(tmp, dpi=200, format=ext)
+        tmp = "%s.tmp.%s" % (path_stem, ext)
+        fig.savefig(tmp, dpi=200)
         os.replace(tmp, "%s.%s" % (path_stem, ext))
     plt.close(fig)
 

@@ -47,7 +47,7 @@ def test_a_small_study_writes_its_tables_plot_and_summary(tmp_path):
     assert summary["plans"]["stand_shift"]["unpushed"] == {"qp": "survived"}
     for name in ("survival.png", "survival.svg"):
         assert os.path.getsize(os.path.join(out, name)) > 1000
-    assert not [n for n in os.listdir(out) if n.endswith(".tmp")]
+    assert not [n for n in os.listdir(out) if ".tmp" in n]
     # An output folder holds one study.
     with pytest.raises(SystemExit):
         study.main(args)
