@@ -19,8 +19,9 @@ progress bar. Written into --out:
 - ``study.json``: the set-up (seed, ranges, gains, hold, tolerance) and per plan its mean ρ,
   CoM height range and the unpushed verdict.
 
-``--hold-check H`` re-runs every push with the final pose held ``H`` s instead of ``--hold`` and
-counts the verdicts that change (the evaluation window's effect; docs/closed_loop.md).
+``--hold-check H`` re-runs every push with the final pose held ``H`` s instead of ``--hold``,
+writes those runs to ``pushes_hold_check.csv`` and counts the verdicts that change (the
+evaluation window's effect; docs/closed_loop.md).
 """
 
 import argparse
@@ -288,6 +289,7 @@ def main(argv=None):
         }
     if a.hold_check is not None:
         longer = _pool_map(items(a.hold_check, with_unpushed=False), a.jobs, "hold %.1f s" % a.hold_check)
+        _write_csv(os.path.join(a.out, "pushes_hold_check.csv"), longer)
         pushed = [r for r in rows if r["push"] >= 0]
         changed = [(r["plan"], r["controller"], r["replan"], r["push"]) for r, r2 in zip(pushed, longer)
                    if (r["survived"], r["upright"]) != (r2["survived"], r2["upright"])]
