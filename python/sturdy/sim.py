@@ -247,10 +247,6 @@ class _Spliced:
 
     def __init__(self, first, rest, k):
         self.first, self.rest, self.k = first, rest, k
-        self.t = first.t
-
-    def knot(self, t):
-        return self.first.knot(t) if t < self.rest.t[0] else self.k + self.rest.knot(t)
 
     def at(self, t):
         if t < self.rest.t[0]:
