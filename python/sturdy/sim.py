@@ -116,7 +116,7 @@ def build_model(task, timestep=5e-4):
     # MuJoCo's friction is soft: a foot creeps under a steady tangential force. Under
     # stand_shift_robust's internal forces (a heel carrying 8 N at its cone's edge drags its
     # foot) the feet crept 0.87 mm/s with impratio 10 and 0.05 mm/s with 100; with the default
-    # pyramidal cones a heel slid 5 mm within 0.3 s (docs/closed_loop.md).
+    # pyramidal cones a heel slid 5 mm within 0.32 s (docs/closed_loop.md).
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = IMPRATIO
     ground = spec.worldbody.add_geom()
@@ -196,7 +196,7 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
     fall = None
     while data.time < end and fall is None:
         if replan is not None and push is not None and not replans and data.time >= push.time:
-            pending = _replan(solution, push, replan, replans)
+            pending = _replan(solution, plan["reference"], push, replan, replans)
         if pending is not None and data.time >= pending[0]:
             plan["reference"], pending = pending[1], None
         data.qfrc_applied[:] = control(data)
@@ -216,9 +216,10 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
                gains={"kp": kp, "kd": kd, "controller": controller}, replans=replans)
 
 
-def _replan(solution, push, replan, replans):
-    """The Eq 37 re-plan at ``push``'s onset: (the time the controller switches to it, the
-    spliced reference), or None when the re-plan failed; notes it in ``replans``."""
+def _replan(solution, reference, push, replan, replans):
+    """The Eq 37 re-plan of ``solution`` (tracked as ``reference``) at ``push``'s onset: (the
+    time the controller switches to it, the spliced reference), or None when the re-plan
+    failed; notes it in ``replans``."""
     import time
 
     t = np.asarray(solution.t)
@@ -239,7 +240,7 @@ def _replan(solution, push, replan, replans):
     replans.append((push.time, k, status, latency))
     if not ok:
         return None
-    return push.time + latency, _Spliced(Reference(solution), Reference(new), k)
+    return push.time + latency, _Spliced(reference, Reference(new), k)
 
 
 class _Spliced:

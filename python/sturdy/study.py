@@ -31,8 +31,8 @@ import math
 import multiprocessing
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -141,8 +141,6 @@ def _pool_map(items, jobs, label):
     # and blocks on its first solve.
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
         futures = {pool.submit(run_item, it): i for i, it in enumerate(items)}
-        from concurrent.futures import as_completed
-
         for f in tqdm(as_completed(futures), total=len(items), desc=label, unit="run", file=sys.stderr):
             rows[futures[f]] = f.result()
     return rows
