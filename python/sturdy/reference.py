@@ -17,12 +17,18 @@ of length ``h``:
 - ``HermiteSimpson``: a, u, λ quadratic through the knots and the interval's midpoint; q, v
   cubic (Kelly Eq 4.13, 4.14).
 
+A free-flyer base moves on SE(3): each scheme's polynomial gives the displacement ``ξ(τ)`` in
+the tangent space and ``q = q_k ⊕ ξ(τ)`` (:func:`sturdy.coordinates.integrate`), as the solver's
+configuration defect has it at ``τ = h``.
+
 After the last knot: the final pose at rest (v = a = 0) with the final torques and forces.
 """
 
 import json
 
 import numpy as np
+
+from .coordinates import free_flyer, integrate
 
 SCHEMES = ("ConstantAcceleration", "Trapezoidal", "SecondOrderTrapezoidal", "HermiteSimpson")
 
@@ -40,6 +46,7 @@ class Reference:
         self.t = np.asarray(solution.t)
         self.q, self.v, self.a, self.u = (np.asarray(x) for x in (solution.q, solution.v, solution.a, solution.u))
         self.lam = np.hstack([solution.forces[c] for c in contacts]) if contacts else np.zeros((len(self.t), 0))
+        self.free = free_flyer(solution.task.q_names) is not None
         self.mid = None
         if self.scheme == "HermiteSimpson":
             # result.json's midpoints: one column per coordinate, joint or force component.
@@ -64,20 +71,21 @@ class Reference:
         h = self.t[k + 1] - self.t[k]
         tau = max(t - self.t[k], 0.0)
         s = tau / h
-        q0, v0, a0, q1, v1, a1 = self.q[k], self.v[k], self.a[k], self.q[k + 1], self.v[k + 1], self.a[k + 1]
+        q0, v0, a0, v1, a1 = self.q[k], self.v[k], self.a[k], self.v[k + 1], self.a[k + 1]
         if self.scheme == "ConstantAcceleration":
-            return q0 + v0 * tau + 0.5 * a0 * tau**2, v0 + a0 * tau, a0, self.u[k], self.lam[k], k
+            q = integrate(q0, v0 * tau + 0.5 * a0 * tau**2, self.free)
+            return q, v0 + a0 * tau, a0, self.u[k], self.lam[k], k
         linear = [(1 - s) * x[k] + s * x[k + 1] for x in (self.a, self.u, self.lam)]
         if self.scheme == "Trapezoidal":
-            q = q0 + v0 * tau + (v1 - v0) * tau**2 / (2 * h)
+            q = integrate(q0, v0 * tau + (v1 - v0) * tau**2 / (2 * h), self.free)
             v = v0 + a0 * tau + (a1 - a0) * tau**2 / (2 * h)
             return (q, v) + tuple(linear) + (k,)
         if self.scheme == "SecondOrderTrapezoidal":
-            q = q0 + v0 * tau + 0.5 * a0 * tau**2 + (a1 - a0) * tau**3 / (6 * h)
+            q = integrate(q0, v0 * tau + 0.5 * a0 * tau**2 + (a1 - a0) * tau**3 / (6 * h), self.free)
             v = v0 + a0 * tau + (a1 - a0) * tau**2 / (2 * h)
             return (q, v) + tuple(linear) + (k,)
         qm, vm, am, um, lm = (x[k] for x in self.mid)
-        q = _simpson_state(q0, v0, vm, v1, tau, h)
+        q = integrate(q0, _simpson_state(0.0, v0, vm, v1, tau, h), self.free)
         v = _simpson_state(v0, a0, am, a1, tau, h)
         a, u, lam = (_quadratic(x0, xm, x1, tau, h) for x0, xm, x1 in (
             (a0, am, a1), (self.u[k], um, self.u[k + 1]), (self.lam[k], lm, self.lam[k + 1])))

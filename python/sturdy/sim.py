@@ -7,11 +7,9 @@ torso, and the verdict a person would give (fallen, or a stance foot that slid o
     run = sturdy.sim.track(sol, push=sturdy.sim.Push(time=0.5, force=(60.0, 0.0), duration=0.1))
     run.survived, run.fell, run.failure, run.max_slip
 
-Needs the ``mujoco`` package (``pip install mujoco``). The model is built from the URDF by
-MuJoCo's own importer; links without mass (a planar base's x and z carriers) get MuJoCo's lower
-bound (``boundmass``, ``boundinertia``: 1e-6 kg, 1e-10 kg m²). A planar URDF (its base as
-slide-slide-hinge joints) stays planar: MuJoCo has no other degrees of freedom. The URDF's
-visual boxes, cylinders and spheres become collision bodies for the fall check.
+Needs the ``mujoco`` package (``pip install mujoco``). The model (:mod:`sturdy.mjmodel`) is
+built from the URDF by MuJoCo's own importer, with the task's base: planar robots stay planar,
+free-flyer tasks (the 3D biped, solo12) get a free joint.
 
 Controllers: ``"pd"``, the planned torques fed forward plus joint PD on the actuated joints
 towards the planned q and v (between knots as the plan's collocation scheme integrates them,
@@ -27,6 +25,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .mjmodel import Coordinates, build_model, contact_point, sphere_gap  # noqa: F401 (Coordinates: public)
 from .reference import Reference
 
 try:
@@ -34,12 +33,17 @@ try:
 except ImportError as e:  # pragma: no cover - the message is the point
     raise ImportError("sturdy.sim needs MuJoCo: pip install mujoco") from e
 
-# Contact spheres: small against a foot, stiff contacts (time constant 5 ms, critical damping).
-SPHERE_RADIUS = 0.005
-SOLREF = (0.005, 1.0)
-IMPRATIO = 100.0
-# The robot's geoms collide with the ground (contype 1) but not with each other.
-ROBOT_CONTACT = (2, 1)
+__all__ = ["Diverged", "Push", "Replan", "Run", "QpController", "build_model", "track"]
+
+
+# Faster than any joint or base of a legged robot moves: the simulation has diverged.
+DIVERGED_SPEED = 1e3
+
+
+class Diverged(RuntimeError):
+    """MuJoCo's simulation blew up: the controller's gains are too high for the robot's
+    inertias at the time step (joint PD at kp 100, kd 10 does this to the 3D biped at 0.5 ms
+    once a foot is in the air: its ankle-roll joint moves 2.4 g m² of foot)."""
 
 
 @dataclass
@@ -72,7 +76,7 @@ class Run:
 
     #: Simulated time at each recorded step (s).
     t: np.ndarray
-    #: Joint positions at those times (MuJoCo's qpos, in the task's coordinate order).
+    #: The configuration at those times, in the task's coordinates (sturdy's q).
     q: np.ndarray
     #: Whether the robot fell: its base height coordinate below the fall height, or a body
     #: other than a foot on the ground.
@@ -97,62 +101,6 @@ class Run:
         return not self.fell and self.slipped is None
 
 
-def _quantities(task):
-    names = list(task.q_names)
-    if len(names) != len(task.v_names):
-        raise ValueError("sturdy.sim handles bases described by joints (nq = nv), not quaternions")
-    return names
-
-
-def build_model(task, timestep=5e-4):
-    """The MuJoCo model of ``task``'s robot with its contact spheres and a ground plane; returns
-    (model, sphere geom ids by contact name)."""
-    spec = mujoco.MjSpec.from_file(str(task.urdf))
-    spec.compiler.boundmass = 1e-6
-    spec.compiler.boundinertia = 1e-10
-    spec.option.timestep = timestep
-    spec.option.gravity = [0.0, 0.0, -9.81]
-    # Elliptic friction cones, friction a hundred times stiffer than the normal direction.
-    # MuJoCo's friction is soft: a foot creeps under a steady tangential force. Under
-    # stand_shift_robust's internal forces (a heel carrying 8 N at its cone's edge drags its
-    # foot) the feet crept 0.87 mm/s with impratio 10 and 0.05 mm/s with 100; with the default
-    # pyramidal cones a heel slid 5 mm within 0.32 s (docs/closed_loop.md).
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.option.impratio = IMPRATIO
-    ground = spec.worldbody.add_geom()
-    ground.name = "ground"
-    ground.type = mujoco.mjtGeom.mjGEOM_PLANE
-    ground.size = [0.0, 0.0, 1.0]
-    ground.friction = [task.friction, 0.005, 0.0001]
-    ground.solref = SOLREF
-    for name, body, pos in task.contact_points:
-        g = spec.body(body).add_geom()
-        g.name = "contact_" + name
-        g.type = mujoco.mjtGeom.mjGEOM_SPHERE
-        g.size = [SPHERE_RADIUS, 0.0, 0.0]
-        # The sphere touches the ground where the point does: its centre a radius above it.
-        g.pos = [pos[0], pos[1], pos[2] + SPHERE_RADIUS]
-        g.friction = [task.friction, 0.005, 0.0001]
-        g.solref = SOLREF
-        g.condim = 3
-        g.contype, g.conaffinity = ROBOT_CONTACT
-    feet = {body for _, body, _ in task.contact_points}
-    for link, geometry in _urdf_visuals(task.urdf):
-        if link in feet or spec.body(link) is None:
-            continue  # a foot touches the ground by its spheres; a merged fixed link is skipped
-        g = spec.body(link).add_geom()
-        g.name = "body_" + link
-        g.type, g.size, g.pos, g.quat = geometry
-        g.contype, g.conaffinity = ROBOT_CONTACT
-        g.mass = 0.0  # the URDF's inertial elements give the masses
-    model = spec.compile()
-    if model.nq != len(task.q_names):
-        raise ValueError("MuJoCo's model has %d coordinates, the task %d" % (model.nq, len(task.q_names)))
-    ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "contact_" + name)
-           for name, _, _ in task.contact_points}
-    return model, ids
-
-
 def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
           fall_height=None, timestep=5e-4, record_every=10, controller="pd", replan=None):
     """Executes ``solution`` in MuJoCo, applying ``push`` if given, and holds the final pose for
@@ -166,30 +114,32 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
     point the plan holds on the ground moves more than ``tolerance`` (m) along it from where it
     touched down, or lifts off it by more."""
     task = solution.task
-    names = _quantities(task)
-    model, spheres = build_model(task, timestep)
+    model, spheres = build_model(task, timestep, plan=solution)
+    coords = Coordinates(task, model)
     data = mujoco.MjData(model)
-    actuated = [names.index(n) for n in task.u_names]
-    height = names.index("base_z") if "base_z" in names else None
+    actuated = coords.dofs(task.u_names, task)
+    height = coords.height
     if fall_height is None and height is not None:
-        fall_height = 0.7 * solution.q[:, height].min()
+        fall_height = 0.7 * min(coords.qpos(np.asarray(q))[height] for q in solution.q)
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, _base_body(model))
     watch = _Watch(model, spheres, task.stance, solution.t, tolerance)
     plan = {"reference": Reference(solution)}
     if controller == "qp":
-        qp = QpController(solution, model, spheres, kp=kp, kd=kd)
+        qp = QpController(solution, model, spheres, kp=kp, kd=kd, coords=coords)
 
         def control(data):
             qp.reference = plan["reference"]
             return qp.torques(data)
     elif controller == "pd":
         def control(data):
-            return _joint_pd(plan["reference"], data, actuated, kp, kd)
+            return _joint_pd(plan["reference"], data, coords, actuated, kp, kd)
     else:
         raise ValueError("controller %r: \"pd\" or \"qp\"" % controller)
-    data.qpos[:] = solution.q[0]
-    data.qvel[:] = solution.v[0]
+    data.qpos[:] = coords.qpos(np.asarray(solution.q[0]))
+    data.qvel[:] = coords.qvel(np.asarray(solution.q[0]), np.asarray(solution.v[0]))
     mujoco.mj_forward(model, data)
+    if controller == "pd":
+        _check_damping(model, data, task.u_names, actuated, kd, timestep)
     end = solution.t[-1] + hold
     ts, qs, replans = [], [], []
     step, pending = 0, None
@@ -204,16 +154,41 @@ def track(solution, push=None, hold=2.0, kp=400.0, kd=40.0, tolerance=0.005,
         if push is not None and push.time <= data.time < push.time + push.duration:
             data.xfrc_applied[base, :3] = _world_force(push.force)
         mujoco.mj_step(model, data)
+        _check_finite(data, timestep, controller, kp, kd)
         step += 1
         if step % record_every == 0:
             ts.append(data.time)
-            qs.append(data.qpos.copy())
+            qs.append(coords.q(data.qpos))
         if height is not None and data.qpos[height] < fall_height:
             fall = "the base fell below %.2f m at t = %.3f s" % (fall_height, data.time)
         fall = fall or watch.check(data)
     return Run(t=np.array(ts), q=np.array(qs), fell=fall is not None, slipped=watch.slipped,
                failure=fall or watch.slipped, max_slip=watch.max_slip, max_lift=watch.max_lift,
                gains={"kp": kp, "kd": kd, "controller": controller}, replans=replans)
+
+
+def _check_damping(model, data, names, actuated, kd, timestep):
+    """Refuses joint PD damping that the explicit step makes overshoot: ``kd h / M_jj > 1`` on
+    a joint whose own inertia ``M_jj`` (the mass matrix's diagonal, the links beyond the joint
+    with the rest of the robot held, as with a foot in the air) is small. The velocity error
+    then changes sign every step; at ``kd h / M_jj = 2`` it grows (the 3D biped's ankle roll at
+    kd 10, solo12's knees at kd 2.2)."""
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    inertia, name = min((mass[dof, dof], name) for name, dof in zip(names, actuated))
+    if kd * timestep > inertia:
+        raise ValueError("joint PD damping kd %g is too high for joint %s at a %g s step: its "
+                         "inertia %.3g kg m² allows kd <= %.3g (kd h / M_jj <= 1)"
+                         % (kd, name, timestep, inertia, inertia / timestep))
+
+
+def _check_finite(data, timestep, controller, kp, kd):
+    """Raises :class:`Diverged` when the step produced NaN, inf or absurd velocities."""
+    speed = float(np.abs(data.qvel).max())
+    if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not speed < DIVERGED_SPEED:
+        raise Diverged("MuJoCo's simulation diverged at t = %.4f s (a velocity of %.3g): the %s "
+                       "controller's gains kp %g, kd %g are too high for this robot at a %g s step"
+                       % (data.time, speed, controller, kp, kd, timestep))
 
 
 def _replan(solution, reference, push, replan, replans):
@@ -256,13 +231,16 @@ class _Spliced:
         return q, v, a, u, lam, self.k + j
 
 
-def _joint_pd(reference, data, actuated, kp, kd):
+def _joint_pd(reference, data, coords, actuated, kp, kd):
     """The planned torques plus joint PD towards the planned state at ``data.time`` (after the
-    plan: its final pose at rest)."""
+    plan: its final pose at rest); ``actuated``: MuJoCo's velocity addresses of the task's
+    actuated joints."""
     q_ref, v_ref, _, u_ref, _, _ = reference.at(data.time)
+    error = coords.error(q_ref, data.qpos)
+    rate = coords.qvel(q_ref, v_ref) - data.qvel
     tau = np.zeros(len(data.qvel))
     for j, dof in enumerate(actuated):
-        tau[dof] = u_ref[j] + kp * (q_ref[dof] - data.qpos[dof]) + kd * (v_ref[dof] - data.qvel[dof])
+        tau[dof] = u_ref[j] + kp * error[dof] + kd * rate[dof]
     return tau
 
 
@@ -302,7 +280,7 @@ class _Watch:
             if not _held(self.stance[name], k):
                 self.touchdown.pop(name, None)
                 continue
-            p, gap = _bottom(data, gid), _gap(data, gid)
+            p, gap = contact_point(data, gid), sphere_gap(data, gid)
             if name not in self.touchdown:
                 if gap > self.tolerance:
                     continue  # planned down, not yet down here: watched from its touch-down
@@ -323,10 +301,12 @@ class QpController:
 
         min  |a - a_des|² + w_c Σ_c |J_c a + J̇_c v + k_c (p_c - p_c0)|² + w_λ |λ - λ_plan|²
              + w_u |u - u_plan|²
-        s.t. M a + h = Sᵀ u + Σ_c J_cᵀ λ_c,   |λ_x| <= μ λ_z,  λ_z >= 0,  |u| <= ū
+        s.t. M a + h = Sᵀ u + Σ_c J_cᵀ λ_c,   λ_c in the plan's friction cone,  |u| <= ū
 
-    with ``a_des = a_plan + kp (q_plan - q) + kd (v_plan - v)`` on every coordinate (the base's
-    too: the feedback that balances). The contacts: the points that are on the ground and that
+    with ``a_des = a_plan + kp (q_plan ⊖ q) + kd (v_plan - v)`` on every coordinate (the base's
+    too: the feedback that balances), in MuJoCo's coordinates (:class:`Coordinates`). The
+    friction cone is the plan's: ``|λ_x| <= μ λ_z`` on a planar robot, the inscribed pyramid
+    ``|λ_x|, |λ_y| <= μ/√2 λ_z`` in 3D. The contacts: the points that are on the ground and that
     the plan holds over the interval or lands at its end (a foot that lands a little early is
     held where it landed, rather than pushed on through the ground), their accelerations
     pulled to zero drift from where they touched down. Four points on two flat feet are
@@ -334,7 +314,7 @@ class QpController:
     simulator's compliant contacts make their own split of the forces the torques produce."""
 
     def __init__(self, solution, model, spheres, kp=400.0, kd=40.0, w_contact=1e3,
-                 w_force=1e-4, w_torque=1e-4, k_contact=100.0, every=2):
+                 w_force=1e-4, w_torque=1e-4, k_contact=100.0, every=2, coords=None):
         import quadprog  # here, so that a missing package fails before the run, not in it
 
         self.solve_qp = quadprog.solve_qp
@@ -344,8 +324,15 @@ class QpController:
         self.w = (w_contact, w_force, w_torque, k_contact)
         task = solution.task
         self.mu = task.friction
-        names = list(task.q_names)
-        self.actuated = [names.index(n) for n in task.u_names]
+        self.coords = coords if coords is not None else Coordinates(task, model)
+        self.actuated = self.coords.dofs(task.u_names, task)
+        # The force components per point (x, z planar; x, y, z in 3D), their Jacobian rows and
+        # the cone's faces on them: μ' λ_z ∓ λ_t >= 0 and λ_z >= 0.
+        self.dim = task.force_dim
+        self.axes = [0, 2] if self.dim == 2 else [0, 1, 2]
+        mu = self.mu if self.dim == 2 else self.mu / np.sqrt(2.0)
+        self.faces = [face for t in range(self.dim - 1) for face in (
+            _face(self.dim, t, -1.0, mu), _face(self.dim, t, 1.0, mu))] + [_face(self.dim, None, 0.0, 1.0)]
         limits = _torque_limits(solution)
         self.u_max = np.array([limits.get(n, np.inf) for n in task.u_names])
         self.stance = task.stance
@@ -377,7 +364,8 @@ class QpController:
         for c in self.contacts:
             if c not in active:
                 self.touchdown.pop(c, None)
-        n = nv + nu + 2 * len(active)
+        d = self.dim
+        n = nv + nu + d * len(active)
         w_c, w_f, w_u, _ = self.w
         # Cost ½ xᵀ P x − cᵀ x over x = (a, u, λ of the active points).
         p_mat, c_vec = np.zeros((n, n)), np.zeros(n)
@@ -396,14 +384,14 @@ class QpController:
             jc, drift = self._contact(data, c)
             p_mat[:nv, :nv] += w_c * jc.T @ jc
             c_vec[:nv] -= w_c * jc.T @ drift
-            col = nv + nu + 2 * i
-            eq[:, col:col + 2] = -jc.T
-            p_mat[col:col + 2, col:col + 2] = w_f * np.eye(2)
+            col = nv + nu + d * i
+            eq[:, col:col + d] = -jc.T
+            p_mat[col:col + d, col:col + d] = w_f * np.eye(d)
             ci = self.contacts.index(c)
-            c_vec[col:col + 2] = w_f * lam_ref[2 * ci:2 * ci + 2]
-            for gx, gz in ((-1.0, self.mu), (1.0, self.mu), (0.0, 1.0)):
-                row = np.zeros(n)  # μ λ_z ∓ λ_x >= 0, λ_z >= 0
-                row[col], row[col + 1] = gx, gz
+            c_vec[col:col + d] = w_f * lam_ref[d * ci:d * ci + d]
+            for face in self.faces:
+                row = np.zeros(n)
+                row[col:col + d] = face
                 rows.append(row)
                 rhs.append(0.0)
         for j in np.flatnonzero(np.isfinite(self.u_max)):
@@ -424,72 +412,36 @@ class QpController:
         """The desired acceleration (plan plus feedback on every coordinate), the planned
         torques and contact forces at ``data.time``, and the knot it falls in."""
         q_ref, v_ref, a_ref, u_ref, lam_ref, k = self.reference.at(data.time)
-        a_des = a_ref + self.kp * (q_ref - data.qpos) + self.kd * (v_ref - data.qvel)
+        c = self.coords
+        a_des = (c.qacc(q_ref, v_ref, a_ref) + self.kp * c.error(q_ref, data.qpos)
+                 + self.kd * (c.qvel(q_ref, v_ref) - data.qvel))
         return a_des, u_ref, lam_ref, k
 
     def _down(self, data, c):
-        return c in self.touchdown or _bottom(data, self.spheres[c])[2] <= 1e-3
+        return c in self.touchdown or contact_point(data, self.spheres[c])[2] <= 1e-3
 
     def _contact(self, data, c):
-        """A stance point's x-z Jacobian rows and the drift its acceleration is pulled to cancel:
-        `J̇ v` plus a spring to where it touched down."""
+        """A stance point's Jacobian rows (x, z planar; x, y, z in 3D) and the drift its
+        acceleration is pulled to cancel: `J̇ v` plus a spring to where it touched down."""
         m, k_c = self.model, self.w[3]
-        point = _bottom(data, self.spheres[c])
+        point = contact_point(data, self.spheres[c])
         # Held where it touched down, on the ground.
         p0 = self.touchdown.setdefault(c, np.array([point[0], point[1], min(point[2], 0.0)]))
         mujoco.mj_jac(m, data, self.jacp, self.jacr, point, self.bodies[c])
-        jc = self.jacp[[0, 2], :].copy()
+        jc = self.jacp[self.axes, :].copy()
         mujoco.mj_jacDot(m, data, self.jacp, self.jacr, point, self.bodies[c])
-        drift = self.jacp[[0, 2], :] @ data.qvel + k_c * (point - p0)[[0, 2]]
+        drift = self.jacp[self.axes, :] @ data.qvel + k_c * (point - p0)[self.axes]
         return jc, drift
 
 
-def _urdf_visuals(path):
-    """The boxes, cylinders and spheres of the URDF's <visual> elements as (link, (MuJoCo geom
-    type, size, position, quaternion)): collision bodies for the check that no body but a foot
-    touches the ground (MuJoCo's importer keeps only <collision> elements, which the shipped
-    URDFs do not have). Meshes are left out."""
-    import xml.etree.ElementTree as ElementTree
-
-    out = []
-    for link in ElementTree.parse(str(path)).getroot().iter("link"):
-        for visual in link.iter("visual"):
-            origin = visual.find("origin")
-            xyz = [float(x) for x in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-            rpy = [float(x) for x in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-            quat = np.zeros(4)
-            mujoco.mju_euler2Quat(quat, np.array(rpy), "XYZ")
-            shape = visual.find("geometry")
-            shape = shape[0] if shape is not None and len(shape) else None
-            if shape is None:
-                continue
-            if shape.tag == "box":
-                size = [0.5 * float(x) for x in shape.get("size").split()]
-                kind = mujoco.mjtGeom.mjGEOM_BOX
-            elif shape.tag == "cylinder":
-                size = [float(shape.get("radius")), 0.5 * float(shape.get("length")), 0.0]
-                kind = mujoco.mjtGeom.mjGEOM_CYLINDER
-            elif shape.tag == "sphere":
-                size = [float(shape.get("radius")), 0.0, 0.0]
-                kind = mujoco.mjtGeom.mjGEOM_SPHERE
-            else:
-                continue
-            out.append((link.get("name"), (kind, size, xyz, quat)))
-    return out
-
-
-def _bottom(data, gid):
-    """The task's contact point on contact sphere ``gid``: the body-fixed point a radius below
-    the sphere's centre along the body's own z axis (the sphere's lowest point while the body
-    is level). Not the sphere's lowest point in the world: as a foot rolls about its toe by an
-    angle θ the sphere rolls on the ground, its lowest point moves by r θ (2.6 mm at 30°)
-    while the task's point, which the plan holds still, moves by r (θ − sin θ) (0.1 mm)."""
-    return data.geom_xpos[gid] - SPHERE_RADIUS * data.geom_xmat[gid].reshape(3, 3)[:, 2]
-
-
-def _gap(data, gid):
-    """The height of contact sphere ``gid`` above the ground (negative: pressed into it)."""
-    return float(data.geom_xpos[gid][2] - SPHERE_RADIUS)
+def _face(dim, tangent, sign, mu):
+    """A face of the friction cone on a point's force (x, z or x, y, z): ``μ λ_z + sign λ_t``
+    (tangent ``t``; None: the normal alone, ``λ_z``) as a row to keep >= 0."""
+    row = np.zeros(dim)
+    row[-1] = mu
+    if tangent is not None:
+        row[tangent] = sign
+    return row
 
 
 def _held(stance, k):

@@ -5,16 +5,17 @@ same task (plain and robust) under the same pushes, controllers and gains.
         --pushes 200 --controllers pd,qp --out results/study_stand
 
 Each push is drawn from the seed: its magnitude uniform in [0, --max-force] N, its direction
-uniform on the circle of the x-z plane (planar robots), its onset uniform over the plan's
-duration, its duration uniform in [--min-duration, --max-duration] s. Every plan meets the same
+uniform on the circle of the x-z plane (planar robots) or on the sphere (3D robots), its onset
+uniform over the plan's duration, its duration uniform in [--min-duration, --max-duration] s. Every plan meets the same
 pushes (paired comparison). The runs go to a process pool (--jobs, default: the CPU count) with a
 progress bar. Written into --out:
 
 - ``pushes.csv``: one row per run: the push, the plan's ρ at the push's knot and its CoM
   height, the verdicts (``upright``: not fallen; ``survived``: upright with every stance point
   held within the tolerance), why it failed, the largest slide and lift, the re-plan's status;
-- ``survival.csv``: the rates per magnitude bin and direction sector (``all``, ``forward``
-  within 45° of +x, ``backward``, ``up``, ``down``), with their counts;
+- ``survival.csv``: the rates per magnitude bin and direction sector (``all``, and the nearest
+  axis: ``forward`` +x, ``backward``, ``up`` +z, ``down``, in 3D also ``left`` +y and
+  ``right``), with their counts;
 - ``survival.png`` and ``survival.svg``: survival against magnitude, one panel per controller;
 - ``study.json``: the set-up (seed, ranges, gains, hold, tolerance) and per plan its mean ρ,
   CoM height range and the unpushed verdict.
@@ -40,37 +41,60 @@ import sturdy
 
 from . import sim
 
-SECTORS = {"forward": 0.0, "up": 90.0, "backward": 180.0, "down": 270.0}
+# The direction sectors: the nearest axis (x forward, y left, z up).
+SECTORS = {"forward": (1, 0, 0), "backward": (-1, 0, 0), "left": (0, 1, 0), "right": (0, -1, 0),
+           "up": (0, 0, 1), "down": (0, 0, -1)}
+SECTORS_PLANAR = ("forward", "backward", "up", "down")
 
 
 @dataclass(frozen=True)
 class Sample:
-    """One push: ``magnitude`` N along ``angle`` degrees in the x-z plane (0: +x, 90: +z), from
-    ``time`` s for ``duration`` s."""
+    """One push: ``magnitude`` N from ``time`` s for ``duration`` s, along ``angle`` degrees
+    from +x (towards +z on a planar robot; towards +y in 3D), in 3D raised ``elevation``
+    degrees towards +z (None: planar)."""
 
     index: int
     magnitude: float
     angle: float
     time: float
     duration: float
+    elevation: float = None
+
+    def direction(self):
+        """The unit direction: (x, z) planar, (x, y, z) in 3D."""
+        a = math.radians(self.angle)
+        if self.elevation is None:
+            return (math.cos(a), math.sin(a))
+        e = math.radians(self.elevation)
+        return (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
 
     def push(self):
-        a = math.radians(self.angle)
-        return sim.Push(time=self.time, force=(self.magnitude * math.cos(a), self.magnitude * math.sin(a)),
+        return sim.Push(time=self.time, force=tuple(self.magnitude * x for x in self.direction()),
                         duration=self.duration)
 
     def sector(self):
-        """The direction sector: the nearest of forward, up, backward, down."""
-        return min(SECTORS, key=lambda s: abs((self.angle - SECTORS[s] + 180.0) % 360.0 - 180.0))
+        """The direction sector: the nearest axis (forward, backward, up, down; in 3D also left,
+        right)."""
+        d = self.direction()
+        if len(d) == 2:
+            d = (d[0], 0.0, d[1])
+        names = SECTORS_PLANAR if self.elevation is None else SECTORS
+        return max(names, key=lambda s: float(np.dot(SECTORS[s], d)))
 
 
-def samples(n, seed, duration, max_force=400.0, durations=(0.05, 0.3)):
+def samples(n, seed, duration, max_force=400.0, durations=(0.05, 0.3), spatial=False):
     """``n`` pushes for plans lasting ``duration`` s, drawn from ``seed`` (the same list for the
-    same arguments)."""
+    same arguments). ``spatial``: directions uniform on the sphere (3D robots), else on the
+    circle of the x-z plane."""
     rng = np.random.default_rng(seed)
-    return [Sample(i, float(rng.uniform(0.0, max_force)), float(rng.uniform(0.0, 360.0)),
-                   float(rng.uniform(0.0, duration)), float(rng.uniform(*durations)))
-            for i in range(n)]
+    out = []
+    for i in range(n):
+        magnitude, angle = float(rng.uniform(0.0, max_force)), float(rng.uniform(0.0, 360.0))
+        time, length = float(rng.uniform(0.0, duration)), float(rng.uniform(*durations))
+        # Uniform on the sphere: the sine of the elevation uniform in [-1, 1].
+        elevation = math.degrees(math.asin(rng.uniform(-1.0, 1.0))) if spatial else None
+        out.append(Sample(i, magnitude, angle, time, length, elevation))
+    return out
 
 
 @dataclass(frozen=True)
@@ -116,6 +140,7 @@ def run_item(item):
         "push": s.index if s is not None else -1,
         "magnitude": s.magnitude if s is not None else 0.0,
         "angle": s.angle if s is not None else 0.0,
+        "elevation": s.elevation if s is not None and s.elevation is not None else "",
         "sector": s.sector() if s is not None else "",
         "time": s.time if s is not None else 0.0,
         "duration": s.duration if s is not None else 0.0,
@@ -229,6 +254,9 @@ def main(argv=None):
     p.add_argument("--controllers", default="pd,qp", help="comma-separated: pd, qp")
     p.add_argument("--kp", type=float, default=400.0, help="stiffness of both controllers")
     p.add_argument("--kd", type=float, default=40.0, help="damping of both controllers")
+    p.add_argument("--pd-kp", type=float, default=None,
+                   help="joint PD's stiffness (N m/rad) where it differs from --kp (solo12: its light legs)")
+    p.add_argument("--pd-kd", type=float, default=None, help="joint PD's damping where it differs from --kd")
     p.add_argument("--replan", action="store_true", help="also the QP controller with re-planning in the loop")
     p.add_argument("--replan-latency", type=float, default=0.01,
                    help="s from a push's onset to the re-plan's tracking (default: the 10 ms target; "
@@ -256,16 +284,23 @@ def main(argv=None):
         if not s.success:
             p.error("%s: the plan is %s, not executable" % (t, s.status))
     duration = min(s.t[-1] for s in sols.values())
-    pushes = samples(a.pushes, a.seed, duration, a.max_force, (a.min_duration, a.max_duration))
+    dims = {s.task.force_dim for s in sols.values()}
+    if len(dims) != 1:
+        p.error("the tasks mix planar and 3D robots; a study pushes them alike")
+    pushes = samples(a.pushes, a.seed, duration, a.max_force, (a.min_duration, a.max_duration),
+                     spatial=dims == {3})
     modes = [(c, False) for c in controllers] + ([("qp", True)] if a.replan else [])
+    gains = {"qp": (a.kp, a.kd), "pd": (a.pd_kp if a.pd_kp is not None else a.kp,
+                                        a.pd_kd if a.pd_kd is not None else a.kd)}
 
     def items(hold, with_unpushed=True):
         out = []
         for t in tasks:
             for ctl, rp in modes:
+                kp, kd = gains[ctl]
                 if with_unpushed and not rp:
-                    out.append(Item(t, ctl, a.kp, a.kd, False, 0.0, None, hold, a.tolerance))
-                out += [Item(t, ctl, a.kp, a.kd, rp, a.replan_latency, s, hold, a.tolerance) for s in pushes]
+                    out.append(Item(t, ctl, kp, kd, False, 0.0, None, hold, a.tolerance))
+                out += [Item(t, ctl, kp, kd, rp, a.replan_latency, s, hold, a.tolerance) for s in pushes]
         return out
 
     rows = _pool_map(items(a.hold), a.jobs, "pushes")
@@ -273,11 +308,13 @@ def main(argv=None):
     table = survival_table(rows, a.bin)
     _write_csv(os.path.join(a.out, "survival.csv"), table)
     names = " / ".join(s.task.name for s in sols.values())
-    plot(table, os.path.join(a.out, "survival"), "%s: %d pushes up to %.0f N, kp %.0f, kd %.0f" % (
-        names, a.pushes, a.max_force, a.kp, a.kd))
+    pd_gains = "" if gains["pd"] == gains["qp"] else " (joint PD: kp %g, kd %g)" % gains["pd"]
+    plot(table, os.path.join(a.out, "survival"), "%s: %d pushes up to %.0f N, kp %.0f, kd %.0f%s" % (
+        names, a.pushes, a.max_force, a.kp, a.kd, pd_gains))
     summary = {"setup": {k: v for k, v in vars(a).items() if k != "tasks"}, "tasks": tasks, "plans": {}}
     for t, s in sols.items():
-        z = s.q[:, list(s.task.q_names).index("base_z")] if "base_z" in s.task.q_names else None
+        height = next((n for n in ("base_z", "root_joint_z") if n in s.task.q_names), None)
+        z = s.q[:, list(s.task.q_names).index(height)] if height else None
         unpushed = {r["controller"]: r["failure"] or "survived" for r in rows
                     if r["push"] < 0 and r["plan"] == s.task.name}
         summary["plans"][s.task.name] = {
@@ -306,10 +343,12 @@ def main(argv=None):
 def _print_summary(table, summary):
     """Per plan and controller: the survival rate overall and per sector."""
     keys = sorted({(r["plan"], r["controller"], r["replan"]) for r in table})
-    print("%-28s %-4s %-10s %8s %8s %8s %8s %8s  mean rho" % ("plan", "ctl", "re-plan", "all", "forward", "backward", "up", "down"))
+    present = {r["sector"] for r in table}
+    sectors = ["all"] + [x for x in SECTORS if x in present]
+    print("%-28s %-4s %-10s " % ("plan", "ctl", "re-plan") + " ".join("%8s" % x for x in sectors) + "  mean rho")
     for plan, ctl, rp in keys:
         rates = []
-        for sector in ("all", "forward", "backward", "up", "down"):
+        for sector in sectors:
             rs = [r for r in table if (r["plan"], r["controller"], r["replan"], r["sector"]) == (plan, ctl, rp, sector)]
             n = sum(r["pushes"] for r in rs)
             rates.append("%7.0f%%" % (100.0 * sum(r["survived"] for r in rs) / n) if n else "       -")

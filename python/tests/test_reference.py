@@ -73,3 +73,31 @@ def test_after_the_plan_the_final_pose_is_held_at_rest(plan):
     assert k == len(sol.t) - 1
     assert np.array_equal(q, sol.q[-1]) and not v.any() and not a.any()
     assert np.array_equal(u, sol.u[-1])
+
+
+def test_a_free_flyer_moves_on_se3_and_meets_the_next_knot():
+    """Oracle: the solver's configuration defect on SE(3) (to its tolerance), and Pinocchio's
+    integrate convention (the body-frame step: p + R V(ω) ν)."""
+    from sturdy.coordinates import integrate, rotation
+
+    sol = sturdy.solve(os.path.join(ROOT, "tasks", "biped3d_weight_shift.ron"))
+    ref = Reference(sol)
+    assert ref.free
+    for k in range(0, len(sol.t) - 1, 6):
+        q, _, _, _, _, _ = ref.at(sol.t[k + 1] - 1e-12)
+        assert np.abs(q - sol.q[k + 1]).max() < 1e-5
+        q_mid = ref.at(0.5 * (sol.t[k] + sol.t[k + 1]))[0]
+        assert abs(np.linalg.norm(q_mid[3:7]) - 1.0) < 1e-12
+    # A pure translation in the body frame; a rotation by π/2 about z, then a step along x.
+    q0 = np.zeros(7 + 12)
+    q0[6] = 1.0
+    xi = np.zeros(18)
+    xi[0] = 1.0
+    assert np.allclose(integrate(q0, xi, True)[:3], [1.0, 0.0, 0.0])
+    xi[:] = 0.0
+    xi[5] = np.pi / 2
+    turned = integrate(q0, xi, True)
+    assert np.allclose(rotation(turned[3:7]) @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    xi[:] = 0.0
+    xi[0] = 1.0
+    assert np.allclose(integrate(turned, xi, True)[:3], [0.0, 1.0, 0.0])

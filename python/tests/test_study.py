@@ -51,3 +51,25 @@ def test_a_small_study_writes_its_tables_plot_and_summary(tmp_path):
     # An output folder holds one study.
     with pytest.raises(SystemExit):
         study.main(args)
+
+
+def test_pushes_on_a_3d_robot_are_spread_over_the_sphere_and_sorted_by_nearest_axis():
+    a = study.samples(2000, seed=3, duration=1.0, spatial=True)
+    import numpy as np
+
+    d = np.array([s.direction() for s in a])
+    assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
+    # Uniform on the sphere: each axis's mean near 0, each |component|'s mean near 1/2.
+    assert np.abs(d.mean(axis=0)).max() < 0.05
+    assert np.abs(np.abs(d).mean(axis=0) - 0.5).max() < 0.03
+    counts = {x: sum(s.sector() == x for s in a) for x in study.SECTORS}
+    assert all(abs(n - 2000 / 6) < 60 for n in counts.values()), counts
+    left = study.Sample(0, 10.0, 90.0, 0.0, 0.1, elevation=0.0)
+    assert left.sector() == "left" and np.allclose(left.push().force, (0.0, 10.0, 0.0))
+    assert study.Sample(0, 10.0, 90.0, 0.0, 0.1, elevation=-60.0).sector() == "down"
+    # A planar push takes four draws (the studies in docs/closed_loop.md were drawn so); a 3D
+    # push a fifth, its elevation, after them.
+    draws = np.random.default_rng(3).uniform(size=10)
+    planar, spatial = study.samples(2, seed=3, duration=1.0), study.samples(2, seed=3, duration=1.0, spatial=True)
+    assert planar[0].elevation is None and abs(planar[1].magnitude - 400.0 * draws[4]) < 1e-9
+    assert abs(spatial[1].magnitude - 400.0 * draws[5]) < 1e-9
