@@ -21,6 +21,10 @@ A free-flyer base moves on SE(3): each scheme's polynomial gives the displacemen
 the tangent space and ``q = q_k ⊕ ξ(τ)`` (:func:`sturdy.coordinates.integrate`), as the solver's
 configuration defect has it at ``τ = h``.
 
+At a plastic impact (result.json's ``impacts``) the velocity jumps: the interval into the
+impact knot ends at the velocity before it (the ``v_minus.*`` columns), the knot itself holds
+the velocity after it.
+
 After the last knot: the final pose at rest (v = a = 0) with the final torques and forces.
 """
 
@@ -47,6 +51,11 @@ class Reference:
         self.q, self.v, self.a, self.u = (np.asarray(x) for x in (solution.q, solution.v, solution.a, solution.u))
         self.lam = np.hstack([solution.forces[c] for c in contacts]) if contacts else np.zeros((len(self.t), 0))
         self.free = free_flyer(solution.task.q_names) is not None
+        # The velocity each interval ends at: v⁻ into an impact knot.
+        self.v_end = self.v.copy()
+        columns = result["trajectory"].get("components", {})
+        for k in result.get("impacts", []):
+            self.v_end[k] = [columns["v_minus." + n][k] for n in solution.task.v_names]
         self.mid = None
         if self.scheme == "HermiteSimpson":
             # result.json's midpoints: one column per coordinate, joint or force component.
@@ -71,7 +80,7 @@ class Reference:
         h = self.t[k + 1] - self.t[k]
         tau = max(t - self.t[k], 0.0)
         s = tau / h
-        q0, v0, a0, v1, a1 = self.q[k], self.v[k], self.a[k], self.v[k + 1], self.a[k + 1]
+        q0, v0, a0, v1, a1 = self.q[k], self.v[k], self.a[k], self.v_end[k + 1], self.a[k + 1]
         if self.scheme == "ConstantAcceleration":
             q = integrate(q0, v0 * tau + 0.5 * a0 * tau**2, self.free)
             return q, v0 + a0 * tau, a0, self.u[k], self.lam[k], k

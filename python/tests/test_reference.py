@@ -2,6 +2,7 @@
 knot (the collocation defects, solved to tolerance, are the oracle), and its derivatives are
 the plan's own velocities and accelerations where the scheme's polynomials say so."""
 
+import json
 import os
 
 import numpy as np
@@ -101,3 +102,23 @@ def test_a_free_flyer_moves_on_se3_and_meets_the_next_knot():
     xi[:] = 0.0
     xi[0] = 1.0
     assert np.allclose(integrate(turned, xi, True)[:3], [0.0, 1.0, 0.0])
+
+
+def test_an_interval_into_a_plastic_impact_ends_at_the_velocity_before_it():
+    """Oracle: the solver's v defects into the impact knots, which end at v⁻ (trapezoidal: q's
+    polynomial too, whose defect also carries the stabilising correction, up to 1e-3 where the
+    stance foot rolls); the knot itself holds the velocity after the impact."""
+    path = os.path.join(ROOT, "tasks", "walk_step_impact.ron")
+    with open(path) as f:
+        text = f.read().replace("touch_down: Impact,", "touch_down: Impact, scheme: Trapezoidal,", 1)
+    sol = sturdy.solve(sturdy.Task.from_ron(text, path))
+    assert sol.success, sol.status
+    ref = Reference(sol)
+    impacts = json.loads(sol.json())["impacts"]
+    assert len(impacts) == 2
+    for k in impacts:
+        q, v, _, _, _, _ = ref.at(sol.t[k] - 1e-12)
+        assert np.abs(q - sol.q[k]).max() < 2e-3
+        assert np.abs(v - ref.v_end[k]).max() < 1e-6
+        assert np.abs(v - sol.v[k]).max() > 1e-2  # the jump
+        assert np.array_equal(ref.at(sol.t[k])[1], sol.v[k])

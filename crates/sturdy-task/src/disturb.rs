@@ -138,6 +138,17 @@ pub fn replan_task(
         })
         .collect();
     sub.points = replan_points(task, reference, k0);
+    // Impacts after the IoD, renumbered; one at the IoD is behind it (the first knot's v is
+    // the reference's, after the impact).
+    sub.impacts = task
+        .impacts
+        .iter()
+        .filter(|i| i.knot > k0)
+        .map(|i| crate::task::ResolvedImpact {
+            knot: i.knot - k0,
+            landing: i.landing.clone(),
+        })
+        .collect();
     // The first knot's velocities are the reference's (FirstKnot); a relative final one is
     // measured from the reference's first knot.
     sub.boundary_velocities[0].clear();

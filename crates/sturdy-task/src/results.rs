@@ -135,6 +135,10 @@ pub struct ResultFile {
     /// Tasks with a robustness term: ρ, the slack and the SUF per knot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robustness: Option<RobustnessColumns>,
+    /// The knots with a plastic impact (`touch_down`): the velocity arriving there is the
+    /// trajectory's `v_minus.*` column, the knot's `v` the velocity after it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub impacts: Vec<usize>,
 }
 
 /// What the independent check found.
@@ -355,6 +359,7 @@ impl ResultFile {
             trajectory: named_columns(task, tr),
             midpoints: tr.midpoints.as_ref().map(|m| named_columns(task, m)),
             robustness: robustness_columns(task, outcome),
+            impacts: task.impacts.iter().map(|i| i.knot).collect(),
         }
     }
 

@@ -59,6 +59,9 @@ pub struct Task {
     /// The last knot's state as the first's under a relabelling: one step of a limit cycle.
     #[serde(default)]
     pub periodic: Option<Periodic>,
+    /// How a landing point meets the ground: at rest (the default) or by a plastic impact.
+    #[serde(default)]
+    pub touch_down: TouchDown,
     /// Cost terms and weights.
     #[serde(default)]
     pub costs: Costs,
@@ -360,6 +363,31 @@ pub struct Periodic {
     pub shift: BTreeMap<String, f64>,
 }
 
+/// How a point that touches down meets the ground.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum TouchDown {
+    /// The velocity is continuous: a landing point arrives at rest (its place held from the
+    /// touch-down knot on).
+    #[default]
+    Continuous,
+    /// Every touch-down of the schedule is a plastic impact (docs/equations.md, Eq I): the
+    /// velocity jumps from `v⁻` to `v⁺ = v_k` by `M (v⁺ − v⁻) = Σ Jᵀ Λ`, the points in stance
+    /// at rest after it, each impulse `Λ` in its friction cone.
+    Impact,
+    /// Plastic impacts at these touch-downs only (the others continuous).
+    ImpactAt(Vec<ImpactAt>),
+}
+
+/// One touch-down that is a plastic impact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpactAt {
+    /// The contact point that touches down.
+    pub contact: String,
+    /// Its touch-down knot: `Knot(k)`, `Time(t)` (the nearest knot) or `End`.
+    pub at: When,
+}
+
 /// The coordinate pairs of a [`Periodic`] relabelling.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub enum Swap {
@@ -491,6 +519,12 @@ pub struct Costs {
     /// in stance.
     #[serde(default)]
     pub force_rate: f64,
+    /// `w_Λ`: the impulses of plastic impacts ([`TouchDown`]), each costing what it would as a
+    /// force spread over the interval before the impact, `w_Λ (h/T) |Λ/(h m g)|²`. Default:
+    /// `force`'s weight: as the force cost settles the split of a force between two points of
+    /// one foot, this one settles the split of an impulse, which is free otherwise.
+    #[serde(default)]
+    pub impulse: Option<f64>,
     /// Tracking of coordinate targets.
     #[serde(default)]
     pub track: Vec<Track>,
@@ -504,6 +538,7 @@ impl Default for Costs {
             acceleration: 0.0,
             torque_rate: 0.0,
             force_rate: 0.0,
+            impulse: None,
             track: Vec::new(),
         }
     }

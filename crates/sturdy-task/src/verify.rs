@@ -45,6 +45,11 @@ pub struct Verification {
     /// Largest |a| at the last knot of a task that ends at rest (a static equilibrium: the
     /// final torques hold the final pose).
     pub equilibrium: f64,
+    /// Largest violation of the plastic impacts (docs/equations.md, Eq I):
+    /// `|M (v⁺ − v⁻) − Σ Jᵀ Λ|` (N s), a stance point's speed after the impact is in
+    /// `stance_velocity`, an impulse outside its friction cone or on a point in swing (N s).
+    #[serde(default)]
+    pub impact: f64,
     /// Knot-to-knot roughness of the torques and contact forces ([`roughness`]): the largest
     /// oscillation from knot to knot (a zig-zag or a one-knot spike; steps do not count)
     /// within the stretches where no contact switches, relative to the signal's range over the
@@ -102,10 +107,15 @@ impl Verification {
     /// stance height … m, drift … m, stance speed … m/s, clearance shortfall … m, friction … N,
     /// torque excess … N m, final |a| …, roughness …`.
     pub fn summary(&self) -> String {
+        let impact = if self.impact != 0.0 {
+            format!(", impact {:.1e} N s", self.impact)
+        } else {
+            String::new()
+        };
         format!(
             "residual {:.1e}, defect {:.1e}, stance height {:.1e} m, drift {:.1e} m, stance speed {:.1e} m/s, clearance shortfall {:.1e} m, friction {:.1e} N, torque excess {:.1e} N m, final |a| {:.1e}, roughness {:.3} ({}), |Gᵀμ| {:.1e}",
             self.dynamics, self.defect, self.stance_height, self.stance_drift, self.stance_velocity, self.clearance, self.friction, self.torque, self.equilibrium, self.roughness, self.roughest, self.stabilisation
-        )
+        ) + &impact
     }
 
     /// Whether every item is within `tol` (and the drift within `drift_tol`), stance
@@ -142,6 +152,7 @@ impl Verification {
             ("velocity", self.velocity, tol),
             ("conditions", self.conditions, tol),
             ("equilibrium", self.equilibrium, tol),
+            ("impact", self.impact, tol),
         ];
         if let Some(r) = limits.roughness {
             items.push(("roughness", self.roughness, r));
@@ -431,6 +442,7 @@ fn point_conditions(task: &ResolvedTask, tr: &Trajectory, data: &mut Data<f64>) 
 fn manifold_defects(
     task: &ResolvedTask,
     tr: &Trajectory,
+    ends: &[Vec<f64>],
     correction: &[Vec<f64>],
     r: &mut Verification,
 ) {
@@ -442,7 +454,7 @@ fn manifold_defects(
     }
     for k in 0..tr.t.len() - 1 {
         let h = tr.t[k + 1] - tr.t[k];
-        let (v0, v1, a0, a1) = (&tr.v[k], &tr.v[k + 1], &tr.a[k], &tr.a[k + 1]);
+        let (v0, v1, a0, a1) = (&tr.v[k], &ends[k + 1], &tr.a[k], &tr.a[k + 1]);
         let (xi, dv): (Vec<f64>, Vec<f64>) = (0..model.nv)
             .map(|i| match task.task.scheme {
                 Scheme::SecondOrderTrapezoidal => (
@@ -465,6 +477,80 @@ fn manifold_defects(
             r.defect = r.defect.max(dq.abs()).max(dv[i].abs());
         }
     }
+}
+
+/// The velocity each interval ends at, per knot: `v`, or at a plastic impact the velocity
+/// before it (the result's `v_minus.*` columns); checks the impacts (Eq I1, I3) into
+/// `r.impact`. A task with impacts whose result lacks the columns fails the check.
+fn impact_velocities(
+    task: &ResolvedTask,
+    tr: &Trajectory,
+    data: &mut Data<f64>,
+    r: &mut Verification,
+) -> Vec<Vec<f64>> {
+    let mut ends = tr.v.clone();
+    if task.impacts.is_empty() {
+        return ends;
+    }
+    let model = &task.model;
+    let (nv, dim) = (model.nv, task.force_dim());
+    let column = |name: String| tr.columns.iter().find(|(n, _)| *n == name).map(|(_, c)| c);
+    let v_minus: Option<Vec<_>> = task
+        .v_names
+        .iter()
+        .map(|n| column(format!("v_minus.{n}")))
+        .collect();
+    let names = crate::formulation::impulse_names(task);
+    let impulse: Option<Vec<_>> = names
+        .iter()
+        .map(|n| column(format!("impulse.{n}")))
+        .collect();
+    let (Some(v_minus), Some(impulse)) = (v_minus, impulse) else {
+        r.impact = f64::INFINITY;
+        return ends;
+    };
+    let zero = vec![0.0; nv];
+    for impact in &task.impacts {
+        let k = impact.knot;
+        let vm: Vec<f64> = v_minus.iter().map(|c| c[k]).collect();
+        let dv: Vec<f64> = (0..nv).map(|i| tr.v[k][i] - vm[i]).collect();
+        // M Δv = RNEA(q, 0, Δv) − RNEA(q, 0, 0).
+        let gravity = rnea(model, data, &tr.q[k], &zero, &zero).to_vec();
+        let mut res: Vec<f64> = rnea(model, data, &tr.q[k], &zero, &dv)
+            .iter()
+            .zip(&gravity)
+            .map(|(a, g)| a - g)
+            .collect();
+        forward_kinematics(model, data, &tr.q[k]);
+        let mu = if dim == 2 {
+            task.task.friction
+        } else {
+            task.task.friction / std::f64::consts::SQRT_2
+        };
+        for c in 0..task.contacts.len() {
+            let l: Vec<f64> = (0..dim).map(|i| impulse[c * dim + i][k]).collect();
+            let f = if dim == 2 {
+                [l[0], 0.0, l[1]]
+            } else {
+                [l[0], l[1], l[2]]
+            };
+            if !task.schedule.in_stance(c, k) {
+                r.impact = r.impact.max(f.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+                continue;
+            }
+            let excess = (f[0].abs() - mu * f[2])
+                .max(f[1].abs() - mu * f[2])
+                .max(-f[2]);
+            r.impact = r.impact.max(excess);
+            for (col, jc) in point_jacobian(task, data, c).into_iter().enumerate() {
+                res[col] -= jc[0] * f[0] + jc[1] * f[1] + jc[2] * f[2];
+            }
+        }
+        r.impact = r.impact.max(res.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+        ends[k] = vm;
+    }
+    r.impact = r.impact.max(0.0);
+    ends
 }
 
 /// Horizontal distance between two points.
@@ -505,8 +591,10 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
         .iter()
         .flatten()
         .fold(0.0f64, |m, x| m.max(x.abs()));
+    // The velocity each interval ends at: v⁻ into an impact.
+    let ends = impact_velocities(task, tr, &mut data, &mut r);
     if model.nq != model.nv {
-        manifold_defects(task, tr, &correction, &mut r);
+        manifold_defects(task, tr, &ends, &correction, &mut r);
     } else {
         for k in 0..n - 1 {
             let h = tr.t[k + 1] - tr.t[k];
@@ -537,15 +625,15 @@ pub fn verify(task: &ResolvedTask, tr: &Trajectory) -> Verification {
                             - tr.q[k][i]
                             - h * tr.v[k][i]
                             - h * h / 6.0 * (2.0 * tr.a[k][i] + tr.a[k + 1][i]),
-                        tr.v[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
+                        ends[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
                     ),
                     (Scheme::ConstantAcceleration, _) => (
                         tr.q[k + 1][i] - tr.q[k][i] - h * tr.v[k][i] - h * h / 2.0 * tr.a[k][i],
-                        tr.v[k + 1][i] - tr.v[k][i] - h * tr.a[k][i],
+                        ends[k + 1][i] - tr.v[k][i] - h * tr.a[k][i],
                     ),
                     (Scheme::Trapezoidal, _) => (
-                        tr.q[k + 1][i] - tr.q[k][i] - h / 2.0 * (tr.v[k][i] + tr.v[k + 1][i]),
-                        tr.v[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
+                        tr.q[k + 1][i] - tr.q[k][i] - h / 2.0 * (tr.v[k][i] + ends[k + 1][i]),
+                        ends[k + 1][i] - tr.v[k][i] - h / 2.0 * (tr.a[k][i] + tr.a[k + 1][i]),
                     ),
                 };
                 let dq = dq - correction[k][i];

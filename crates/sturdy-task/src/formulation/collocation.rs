@@ -1,7 +1,8 @@
 //! The collocation defects (Eq 5 and its variants) between consecutive knots: constant
 //! acceleration (the default), trapezoidal, second-order trapezoidal, or Hermite-Simpson with
 //! its interval midpoints; under [`crate::schema::ContactRows::Stabilized`] the q defect of a stance
-//! interval carries the stabilising correction `μ`.
+//! interval carries the stabilising correction `μ`. An interval into a plastic impact ends at
+//! the velocity before it, `v⁻` (impacts.rs).
 
 use super::selection::component_points;
 use super::{intervals, zeros, Build, Component, PointBlocks};
@@ -61,24 +62,37 @@ impl Component for Collocation {
                 }
             }
         } else {
-            let plain: Vec<usize> = intervals
-                .iter()
-                .copied()
-                .filter(|&k| corrections[k].is_empty())
-                .collect();
-            let dq = tr.add_term(q_defect(task, tr.layout(), p, correction, &[]));
-            tr.add_constraints(dq, &plain, |k| vec![h[k]], |_| zeros(nv));
-            let mut groups: std::collections::BTreeMap<&[(usize, usize)], Vec<usize>> =
+            // The velocity each interval ends at: v⁻ of the next knot where it is an impact.
+            let v_minus = tr.layout().block("v_minus");
+            let v_end = |k: usize| match v_minus {
+                Some(vm) if task.impacts.iter().any(|i| i.knot == k + 1) => vm,
+                _ => p.v,
+            };
+            // Plain intervals first (the rows' order as without impacts), then by correction.
+            let mut groups: std::collections::BTreeMap<IntervalKind, Vec<usize>> =
                 Default::default();
-            for &k in intervals.iter().filter(|&&k| !corrections[k].is_empty()) {
-                groups.entry(&corrections[k]).or_default().push(k);
+            for &k in &intervals {
+                let key = (
+                    !corrections[k].is_empty(),
+                    &corrections[k][..],
+                    v_end(k) != p.v,
+                );
+                groups.entry(key).or_default().push(k);
             }
-            for (comps, knots) in groups {
-                let dq = tr.add_term(q_defect(task, tr.layout(), p, correction, comps));
-                tr.add_constraints(dq, &knots, |k| vec![h[k]], |_| zeros(nv));
+            for knots in groups.values() {
+                let (comps, end) = (&corrections[knots[0]], v_end(knots[0]));
+                let dq = tr.add_term(q_defect(task, tr.layout(), p, end, correction, comps));
+                tr.add_constraints(dq, knots, |k| vec![h[k]], |_| zeros(nv));
             }
-            let dv = tr.add_term(v_defect(task, tr.layout(), p));
-            tr.add_constraints(dv, &intervals, |k| vec![h[k]], |_| zeros(nv));
+            for end in [p.v].into_iter().chain(v_minus) {
+                let knots: Vec<usize> = intervals
+                    .iter()
+                    .copied()
+                    .filter(|&k| v_end(k) == end)
+                    .collect();
+                let dv = tr.add_term(v_defect(task, tr.layout(), p, end));
+                tr.add_constraints(dv, &knots, |k| vec![h[k]], |_| zeros(nv));
+            }
         }
         if let Some(mu) = correction {
             Collocation::correction_bounds(b, mu, &corrections);
@@ -136,6 +150,10 @@ impl Collocation {
     }
 }
 
+/// Intervals that share their q defect's form: (corrected, the corrected components, ending
+/// at an impact's `v⁻`); plain intervals sort first, so the rows keep their order without impacts.
+type IntervalKind<'a> = (bool, &'a [(usize, usize)], bool);
+
 /// The bound on each component of the stabilising correction `μ`. At the solution `μ` is of
 /// the order of the scheme's error: up to 1e-3 where a foot turns about a stance point within
 /// one interval (the trapezoid's straight line in q moves the point by O(Δq²)). Unbounded, the
@@ -145,11 +163,13 @@ const CORRECTION_BOUND: f64 = 1e-2;
 
 /// The q defect of one interval: trapezoidal (Eq 5) or second-order, with the stabilising
 /// correction `− Σ_j G_j(q_{k+1})ᵀ μ_j` where `comps` are the held components ([`ContactRows`]:
-/// `G_j` is the Jacobian row of component j's point position).
+/// `G_j` is the Jacobian row of component j's point position); `v_end` the velocity block the
+/// interval ends at (`v`, or `v_minus` into an impact).
 fn q_defect(
     task: &ResolvedTask,
     layout: &sturdy_transcription::Layout,
     p: PointBlocks,
+    v_end: Block,
     correction: Option<Block>,
     comps: &[(usize, usize)],
 ) -> Term {
@@ -157,7 +177,7 @@ fn q_defect(
     let mu = correction.filter(|_| !comps.is_empty());
     let euclidean = task.model.nq == task.model.nv;
     match (scheme, mu) {
-        _ if !euclidean => {}
+        _ if !euclidean || v_end != p.v => {}
         (Scheme::Trapezoidal, None) => return trapezoidal_defect("q_defect", layout, p.q, p.v),
         (Scheme::SecondOrderTrapezoidal, None) => {
             return second_order_trapezoidal_defect("q_defect", layout, p.q, p.v, p.a)
@@ -171,7 +191,7 @@ fn q_defect(
     } else {
         format!("q_defect[{label}]")
     };
-    let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a), (1, p.q), (1, p.v), (1, p.a)];
+    let mut inputs = vec![(0, p.q), (0, p.v), (0, p.a), (1, p.q), (1, v_end), (1, p.a)];
     inputs.extend(mu.map(|b| (0, b)));
     Term::trace(&name, layout, &inputs, 1, |b, prm| {
         let mut rows = if euclidean {
@@ -257,20 +277,35 @@ fn quaternion_norms(b: &mut Build) {
 }
 
 /// The v defect of one interval: trapezoidal `v₁ − v₀ − h/2 (a₀ + a₁)` (both trapezoidal
-/// schemes) or constant acceleration `v₁ − v₀ − h a₀`.
-fn v_defect(task: &ResolvedTask, layout: &sturdy_transcription::Layout, p: PointBlocks) -> Term {
-    if task.task.scheme != Scheme::ConstantAcceleration {
+/// schemes) or constant acceleration `v₁ − v₀ − h a₀`, `v₁` from block `v_end`.
+fn v_defect(
+    task: &ResolvedTask,
+    layout: &sturdy_transcription::Layout,
+    p: PointBlocks,
+    v_end: Block,
+) -> Term {
+    let trapezoidal = task.task.scheme != Scheme::ConstantAcceleration;
+    if trapezoidal && v_end == p.v {
         return trapezoidal_defect("v_defect", layout, p.v, p.a);
     }
-    Term::trace(
-        "v_defect",
-        layout,
-        &[(0, p.v), (0, p.a), (1, p.v)],
-        1,
-        |b, prm| {
-            (0..b[0].len())
-                .map(|i| b[2][i] - b[0][i] - prm[0] * b[1][i])
-                .collect()
-        },
-    )
+    let (name, inputs) = if v_end == p.v {
+        ("v_defect", vec![(0, p.v), (0, p.a), (1, p.v)])
+    } else {
+        (
+            "v_defect_impact",
+            vec![(0, p.v), (0, p.a), (1, v_end), (1, p.a)],
+        )
+    };
+    Term::trace(name, layout, &inputs, 1, |b, prm| {
+        (0..b[0].len())
+            .map(|i| {
+                let step = if trapezoidal {
+                    prm[0] * Var::from_f64(0.5) * (b[1][i] + b[3][i])
+                } else {
+                    prm[0] * b[1][i]
+                };
+                b[2][i] - b[0][i] - step
+            })
+            .collect()
+    })
 }

@@ -54,6 +54,7 @@ mod collocation;
 mod contacts;
 mod costs;
 mod dynamics;
+mod impacts;
 mod points;
 mod replan;
 mod robustness;
@@ -65,6 +66,7 @@ pub use collocation::Collocation;
 pub use contacts::Contacts;
 pub use costs::{Effort, Quantity, Rate, Tracking};
 pub use dynamics::Dynamics;
+pub use impacts::{impulse_names, Impacts};
 pub use points::PointTerms;
 pub use replan::{FirstKnot, PushMagnitude};
 pub use robustness::SufRobustness;
@@ -229,6 +231,9 @@ impl Formulation {
             f.push(PushMagnitude::new(m));
         }
         f.push(Collocation);
+        if !task.impacts.is_empty() {
+            f.push(Impacts);
+        }
         f.push(Contacts);
         f.push(PointBounds);
         if replan.is_some() {

@@ -6,6 +6,33 @@ use crate::schema::{Condition, ContactRows, Scheme};
 use crate::task::ResolvedTask;
 use sturdy_dynamics::Data;
 
+/// The components (contact, world axis) that pin a rigid body's points `on` (in task order)
+/// without redundancy ([`select_contact_rows`]): planar, the heights of the first two and the x
+/// of the first; in 3D, the heights of the first three, the x and y of the first and, for a
+/// second point, the horizontal component across the line between the two.
+pub(super) fn body_components(task: &ResolvedTask, on: &[usize]) -> Vec<(usize, usize)> {
+    let Some(&first) = on.first() else {
+        return Vec::new();
+    };
+    let planar = task.force_dim() == 2;
+    let mut out: Vec<(usize, usize)> = on
+        .iter()
+        .take(if planar { 2 } else { 3 })
+        .map(|&c| (c, 2))
+        .collect();
+    out.push((first, 0));
+    if !planar {
+        out.push((first, 1));
+        if let Some(&second) = on.get(1) {
+            let local = |c: usize| task.contacts[c].on_body(&task.model).1;
+            let (a, b) = (local(first), local(second));
+            let d = [b.x() - a.x(), b.y() - a.y()];
+            out.push((second, if d[0].abs() >= d[1].abs() { 1 } else { 0 }));
+        }
+    }
+    out
+}
+
 /// Which contact rows [`contact_terms`] imposes: the knots where each point's height is
 /// pinned, the held (contact, axes) with their intervals' first knots, and the (contact, world
 /// axis) components of the stance points' velocities per knot.
@@ -75,11 +102,8 @@ pub(super) fn select_contact_rows(task: &ResolvedTask) -> ContactSelection {
             let max_heights = if planar { 2 } else { 3 };
             for &c in on.iter().take(max_heights) {
                 height_knots[c].push(k);
-                velocity[k].push((c, 2));
             }
-            if let Some(&first) = on.first() {
-                velocity[k].extend(axes_of(first, on.get(1).copied()));
-            }
+            velocity[k].extend(body_components(task, &on));
             if k + 1 < n {
                 let held: Vec<usize> = on.iter().copied().filter(|&c| stance(c, k + 1)).collect();
                 if let Some(&first) = held.first() {

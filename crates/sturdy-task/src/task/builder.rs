@@ -67,6 +67,7 @@ impl TaskBuilder {
                 final_: Conditions::default(),
                 points: Vec::new(),
                 periodic: None,
+                touch_down: TouchDown::default(),
                 costs: Costs::default(),
                 guess: Guess::default(),
                 solver: sturdy_nlp::Options::default(),

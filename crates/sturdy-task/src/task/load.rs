@@ -147,6 +147,7 @@ pub fn resolve_model(
     check_guess(&task, names, at)?;
     let points = super::points::resolve_points(&task, &model, names, &times, at)?;
     let periodic = super::periodic::resolve_periodic(&task, names, at)?;
+    let impacts = super::impacts::resolve_impacts(&task, &contacts, &schedule, &times, at)?;
     let Limits {
         q_lower,
         q_upper,
@@ -176,6 +177,7 @@ pub fn resolve_model(
         track,
         points,
         periodic,
+        impacts,
         replan: None,
         components: Components::default(),
         objective_scale: 1.0,

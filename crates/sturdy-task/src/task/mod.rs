@@ -3,11 +3,13 @@
 
 mod builder;
 mod checks;
+mod impacts;
 mod load;
 mod periodic;
 mod points;
 
 pub use builder::TaskBuilder;
+pub use impacts::ResolvedImpact;
 pub(crate) use load::fnv1a;
 pub(crate) use load::read_text;
 pub use load::{load_task, parse_task, resolve, resolve_model, MAX_KNOTS, MAX_TASK_BYTES};
@@ -80,6 +82,8 @@ pub struct ResolvedTask {
     pub points: Vec<ResolvedPoint>,
     /// Periodicity between the last and the first knot.
     pub periodic: Option<ResolvedPeriodic>,
+    /// The knots with a plastic impact ([`crate::schema::TouchDown`]), in order.
+    pub impacts: Vec<ResolvedImpact>,
     /// A re-plan after a push (Eq 37): the push per knot and the first knot's fixed torques.
     pub replan: Option<Replan>,
     /// Components beyond those the task file asks for, appended to every NLP made from the

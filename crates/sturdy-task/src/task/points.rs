@@ -180,7 +180,12 @@ fn resolve_point(
 }
 
 /// The knots `when` names.
-fn knots_of(when: When, times: &[f64], place: &str, at: &At) -> Result<Vec<usize>, TaskError> {
+pub(super) fn knots_of(
+    when: When,
+    times: &[f64],
+    place: &str,
+    at: &At,
+) -> Result<Vec<usize>, TaskError> {
     let n = times.len();
     let end = times[n - 1];
     let knots: Vec<usize> = match when {
