@@ -366,10 +366,15 @@ impl<'p, 'o, 'c> Ipm<'p, 'o, 'c> {
             (Ok(fv), Ok(()), Ok(())) => fv,
             _ => return Err(failed(Status::EvaluationError, x0, m)),
         };
-        // `constr_mult_init_max = 0`: no estimate at the start (IPOPT's meaning).
+        // `constr_mult_init_max = 0`: no estimate at the start (IPOPT's meaning). Its
+        // factorisation counts with the others, in number and in linear-algebra time.
+        let mut count = Counters::default();
         if warm.is_none() && m > 0 && options.constr_mult_init_max > 0.0 {
             let limits = (options.constr_mult_init_max, options.max_refinement_steps);
+            let t = Instant::now();
             least_squares_multipliers(&nlp, &st, &mut kkt, (&z_l, &z_u), &mut y, limits);
+            count.linalg_time += t.elapsed().as_secs_f64();
+            count.factorizations += 1;
         }
         let theta0 = norm_1(&c);
         let barrier = BarrierUpdate::new(options, st.nz);
@@ -400,7 +405,7 @@ impl<'p, 'o, 'c> Ipm<'p, 'o, 'c> {
             inertia: InertiaHistory::default(),
             barrier,
             last_errors: FinalErrors::default(),
-            count: Counters::default(),
+            count,
         })
     }
 }

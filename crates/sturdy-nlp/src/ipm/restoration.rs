@@ -557,7 +557,9 @@ impl Ipm<'_, '_, '_> {
             options.max_refinement_steps,
         );
         let z = (&pt.z_l[..], &pt.z_u[..]);
+        let t = std::time::Instant::now();
         least_squares_multipliers(&self.nlp, &self.st, &mut self.kkt, z, &mut pt.y, limits);
+        self.count.linalg_time += t.elapsed().as_secs_f64();
         self.count.factorizations += 1;
         let st = &self.st;
         for i in 0..st.nw {
