@@ -302,6 +302,46 @@ fn solo12_shifts_its_level_trunk_sideways_on_a_quaternion_base() {
 
 #[test]
 #[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
+fn solo12_trots_ten_centimetres_on_diagonal_pairs() {
+    let (task, tr) = solve_and_check("solo12_trot");
+    unit_quaternions(&task, &tr);
+    let n = tr.t.len() - 1;
+    let dx = q(&task, &tr, "root_joint_x", n) - q(&task, &tr, "root_joint_x", 0);
+    assert!((dx - 0.1).abs() < 1e-6, "trunk moved {dx}");
+    let mut data = sturdy_dynamics::Data::<f64>::new(&task.model);
+    let mut feet = |k: usize| {
+        sturdy_contact::contact_positions(&task.model, &mut data, &task.contacts, &tr.q[k])
+    };
+    let index = |name: &str| task.contacts.iter().position(|c| c.name == name).unwrap();
+    // Mid-swing of each pair (knots 16 and 33): its feet in the air by the clearance, the
+    // other pair's on the ground carrying the robot.
+    for (k, up, down) in [
+        (16, ["fr", "hl"], ["fl", "hr"]),
+        (33, ["fl", "hr"], ["fr", "hl"]),
+    ] {
+        let p = feet(k);
+        for c in up.map(index) {
+            assert!(
+                p[c].z() >= 0.02 - 1e-6,
+                "knot {k}: foot {c} at {}",
+                p[c].z()
+            );
+            assert!(tr.lambda[k][3 * c..3 * c + 3].iter().all(|&x| x == 0.0));
+        }
+        for c in down.map(index) {
+            assert!(tr.lambda[k][3 * c + 2] > 1.0, "knot {k}: foot {c} unloaded");
+        }
+    }
+    // Every foot stepped forward.
+    let (first, last) = (feet(0), feet(n));
+    for c in 0..4 {
+        let step = last[c].x() - first[c].x();
+        assert!(step > 0.05, "foot {c} stepped {step}");
+    }
+}
+
+#[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
 fn cartpole_swingup_with_forward_dynamics_and_the_second_order_scheme() {
     // The same task in the thesis's formulation (a = ABA(q, v, u)) and with Appendix B's
     // second-order trapezoidal positions; the verifier checks each scheme's own defect.
