@@ -847,3 +847,46 @@ fn bad_boundary_velocities_are_refused_by_place() {
         );
     }
 }
+
+/// A pendulum whose second joint follows the first (URDF `<mimic>`), with ranges `lower..1`.
+fn mimic_pendulum(lower: f64) -> sturdy_model::Model {
+    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+    let joint = |name: &str, p: &str, c: &str, extra: &str| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{p}"/><child link="{c}"/><axis xyz="0 1 0"/><limit lower="{lower}" upper="1" effort="10" velocity="5"/>{extra}</joint>"#
+        )
+    };
+    let xml = format!(
+        r#"<robot name="p"><link name="a"/><link name="b">{inertial}</link><link name="c">{inertial}</link>{}{}</robot>"#,
+        joint("j", "a", "b", ""),
+        joint(
+            "k",
+            "b",
+            "c",
+            r#"<mimic joint="j" multiplier="-2" offset="0.5"/>"#
+        )
+    );
+    sturdy_model::load_urdf_str(&xml, Default::default()).unwrap()
+}
+
+#[test]
+fn a_mimic_joint_narrows_the_range_of_the_joint_it_follows() {
+    // q_k = −2 q_j + 0.5 within [−1, 1]: q_j within [−0.25, 0.75], and j's own [−1, 1].
+    let task = sturdy_task::TaskBuilder::new("p", 1.0, 3)
+        .model(mimic_pendulum(-1.0))
+        .build()
+        .unwrap();
+    assert_eq!(task.q_names, vec!["j".to_string()]);
+    assert_eq!((task.q_lower[0], task.q_upper[0]), (-0.25, 0.75));
+    // Ranges that leave no position: k within [0.9, 1] needs q_j within [−0.25, −0.2], outside
+    // j's own [0.9, 1].
+    let e = sturdy_task::TaskBuilder::new("p", 1.0, 3)
+        .model(mimic_pendulum(0.9))
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("joint k follows j") && e.contains("no position"),
+        "{e}"
+    );
+}

@@ -458,10 +458,17 @@ fn matrix<'py>(
 impl Robot {
     /// Loads the URDF at `urdf` with a floating base under its root link (`base`: "none",
     /// "planar", "free-flyer" or "euler-zyx"); `strict` refuses what is otherwise accepted
-    /// with a warning (see `warnings`).
+    /// with a warning (see `warnings`); `independent_mimics` loads `<mimic>` joints as
+    /// independent coordinates (Pinocchio's default model) instead of dependent ones.
     #[new]
-    #[pyo3(signature = (urdf, base = "none", strict = false))]
-    fn new(py: Python<'_>, urdf: PathBuf, base: &str, strict: bool) -> PyResult<Robot> {
+    #[pyo3(signature = (urdf, base = "none", strict = false, independent_mimics = false))]
+    fn new(
+        py: Python<'_>,
+        urdf: PathBuf,
+        base: &str,
+        strict: bool,
+        independent_mimics: bool,
+    ) -> PyResult<Robot> {
         let floating_base = match base {
             "none" => FloatingBase::None,
             "planar" => FloatingBase::PlanarXZ,
@@ -476,6 +483,7 @@ impl Robot {
         let options = ModelOptions {
             floating_base,
             strict,
+            independent_mimics,
         };
         let model = py
             .detach(|| load_urdf_file(&urdf, options))

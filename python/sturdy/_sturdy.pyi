@@ -86,10 +86,14 @@ def solve(task: Union[Task, _Path]) -> Solution: ...
 class Robot:
     """A robot model from its URDF, with the rigid-body algorithms on numpy arrays."""
 
-    def __init__(self, urdf: _Path, base: str = "none", strict: bool = False) -> None:
+    def __init__(
+        self, urdf: _Path, base: str = "none", strict: bool = False, independent_mimics: bool = False
+    ) -> None:
         """Loads `urdf` with a floating base under its root link: "none", "planar",
         "free-flyer" (position and unit quaternion, as Pinocchio's JointModelFreeFlyer) or
-        "euler-zyx". `strict` refuses what is otherwise accepted with a warning."""
+        "euler-zyx". `strict` refuses what is otherwise accepted with a warning.
+        `<mimic>` joints are dependent coordinates (Pinocchio's ``mimic=True``), or with
+        `independent_mimics` independent ones (Pinocchio's default model)."""
     @property
     def warnings(self) -> List[str]:
         """What the URDF says that was accepted with a warning."""

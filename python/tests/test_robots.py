@@ -28,11 +28,13 @@ if ROBOTS is None:
 URDFS = sorted(ROBOTS.rglob("*.urdf"))
 
 
-def pinocchio_model(path, free_flyer=True):
+def pinocchio_model(path, free_flyer=True, mimic=True):
+    """Pinocchio's model: ``mimic`` its mimic joints as dependent coordinates (sturdy's
+    default), else independent ones (Pinocchio's default, sturdy's ``independent_mimics``)."""
     try:
         if free_flyer:
-            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
-        return pin.buildModelFromUrdf(str(path))
+            return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer(), mimic=mimic)
+        return pin.buildModelFromUrdf(str(path), mimic=mimic)
     except (RuntimeError, ValueError):
         return None
 
@@ -40,19 +42,24 @@ def pinocchio_model(path, free_flyer=True):
 @pytest.mark.parametrize("base", ["free-flyer", "none"])
 def test_every_urdf_pinocchio_loads_loads(base):
     assert len(URDFS) >= 60, f"only {len(URDFS)} URDFs under {ROBOTS}"
-    refused, loaded = [], 0
+    refused, nv = [], {}
     for path in URDFS:
-        model = pinocchio_model(path, free_flyer=base == "free-flyer")
-        if model is None:
-            continue
-        try:
-            robot = sturdy.Robot(path, base=base)
-            assert (robot.nv, robot.mass) == (model.nv, pytest.approx(pin.computeTotalMass(model)))
-            loaded += 1
-        except sturdy.SturdyError as e:
-            refused.append(f"{path.name}: {e}")
+        # Mimic joints dependent, as sturdy loads them, and independent, as Pinocchio does by
+        # default: the same velocities and mass as Pinocchio's either way.
+        for independent in (False, True):
+            model = pinocchio_model(path, free_flyer=base == "free-flyer", mimic=not independent)
+            if model is None:
+                continue
+            try:
+                robot = sturdy.Robot(path, base=base, independent_mimics=independent)
+                assert (robot.nv, robot.mass) == (model.nv, pytest.approx(pin.computeTotalMass(model)))
+                nv[path, independent] = robot.nv
+            except sturdy.SturdyError as e:
+                refused.append(f"{path.name}: {e}")
     assert not refused, "\n".join(refused)
-    assert loaded >= 60
+    loaded = [p for p in URDFS if (p, False) in nv]
+    with_mimics = [p for p in loaded if (p, True) in nv and nv[p, False] < nv[p, True]]
+    assert len(loaded) >= 60 and len(with_mimics) >= 3, (len(loaded), with_mimics)
 
 
 class Coordinates:
@@ -66,6 +73,8 @@ class Coordinates:
         self.q_parts, self.v_map = [], np.zeros(model.nv, dtype=int)
         for jid in range(1, model.njoints):
             name, joint = model.names[jid], model.joints[jid]
+            if "Mimic" in joint.shortname():
+                continue  # no coordinate of its own, in either library
             if joint.nq == 7:
                 first = q_index[f"{name}_x"]
                 self.q_parts.append((joint.idx_q, "free", first))

@@ -100,7 +100,14 @@ pub fn report(model: &Model, path: &Path) -> String {
         } else {
             "-".into()
         };
-        let act = if j.actuated { "actuated" } else { "passive" };
+        let act = match j.follows {
+            Some(f) => format!(
+                "follows {} (x {} + {})",
+                model.joints[f.joint].name, f.multiplier, f.offset
+            ),
+            None if j.actuated => "actuated".into(),
+            None => "passive".into(),
+        };
         let _ = writeln!(
             s,
             "  {:<18} {:<11} {:>3} {:>3}  {:<26} {:<20} {:>9} {:>9}  {}",

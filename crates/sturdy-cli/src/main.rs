@@ -52,9 +52,13 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Base::None)]
         base: Base,
         /// Refuse what is otherwise loaded with a warning: impossible inertia tensors, joints
-        /// that move no mass, mimic joints, joints without an effort limit.
+        /// that move no mass, independent mimic joints, joints without an effort limit.
         #[arg(long)]
         strict: bool,
+        /// Load `<mimic>` joints as independent coordinates (Pinocchio's default model)
+        /// instead of as dependent ones.
+        #[arg(long)]
+        independent_mimics: bool,
     },
     /// Solve a task file: print the solver log and a summary, write result.json,
     /// trajectory.csv and plots.
@@ -205,10 +209,16 @@ fn main() -> ExitCode {
         log::warn!("no Ctrl-C handler ({e}): Ctrl-C ends the run without results");
     }
     let result = match cli.command {
-        Command::Inspect { urdf, base, strict } => {
+        Command::Inspect {
+            urdf,
+            base,
+            strict,
+            independent_mimics,
+        } => {
             let options = ModelOptions {
                 floating_base: base.into(),
                 strict,
+                independent_mimics,
             };
             inspect::run(&urdf, options).map(|()| Verdict::Success)
         }

@@ -30,6 +30,9 @@ pub fn aba<'d, T: Real>(
     v: &[T],
     tau: &[T],
 ) -> &'d [T] {
+    if model.has_followers() {
+        return dense_forward_dynamics(model, data, q, v, tau, None);
+    }
     let ddq = &mut data.ddq;
     with_ws!(data, ws => aba_impl(model, ws, ddq, q, v, tau, None));
     &data.ddq
@@ -45,9 +48,71 @@ pub fn aba_with_external_forces<'d, T: Real>(
     tau: &[T],
     fext: &[Force<T>],
 ) -> &'d [T] {
+    if model.has_followers() {
+        return dense_forward_dynamics(model, data, q, v, tau, Some(fext));
+    }
     let ddq = &mut data.ddq;
     with_ws!(data, ws => aba_impl(model, ws, ddq, q, v, tau, Some(fext)));
     &data.ddq
+}
+
+/// `M(q)⁻¹ (τ − h(q, v))` from CRBA, RNEA and an `LDLᵀ` of M: the forward dynamics of a model
+/// with joints that follow others, where the articulated-body recursion does not hold (a
+/// dependent coordinate moves two bodies; Pinocchio's ABA refuses such models too).
+fn dense_forward_dynamics<'d, T: Real>(
+    model: &Model,
+    data: &'d mut Data<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    fext: Option<&[Force<T>]>,
+) -> &'d [T] {
+    let nv = model.nv;
+    let zero = vec![T::zero(); nv];
+    let h = match fext {
+        Some(f) => crate::rnea_with_external_forces(model, data, q, v, &zero, f).to_vec(),
+        None => crate::rnea(model, data, q, v, &zero).to_vec(),
+    };
+    let mut m = crate::crba(model, data, q).to_vec();
+    let mut x: Vec<T> = tau.iter().zip(&h).map(|(&t, &b)| t - b).collect();
+    ldlt_solve(&mut m, &mut x, nv);
+    data.ddq.copy_from_slice(&x);
+    &data.ddq
+}
+
+/// Solves `A x = b` in place for a symmetric positive definite `A` (row-major, overwritten by
+/// its `LDLᵀ` factors).
+fn ldlt_solve<T: Real>(a: &mut [T], b: &mut [T], n: usize) {
+    for j in 0..n {
+        for k in 0..j {
+            let l = a[j * n + k];
+            let d = a[k * n + k];
+            a[j * n + j] -= l * l * d;
+            for i in j + 1..n {
+                let lik = a[i * n + k];
+                a[i * n + j] -= lik * l * d;
+            }
+        }
+        let d = a[j * n + j];
+        for i in j + 1..n {
+            a[i * n + j] /= d;
+        }
+    }
+    for i in 0..n {
+        for k in 0..i {
+            let l = a[i * n + k];
+            b[i] -= l * b[k];
+        }
+    }
+    for i in 0..n {
+        b[i] /= a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            let l = a[k * n + i];
+            b[i] -= l * b[k];
+        }
+    }
 }
 
 /// In-place inverse of a small symmetric positive-definite matrix (n <= 6, row-major in a
@@ -91,7 +156,7 @@ fn aba_impl<T: Real, S: JointSpace<T>>(
     for i in 0..n {
         let j = &model.joints[i];
         update_joint(model, ws, i, q);
-        let vj = joint_motion(ws, j.idx_v, j.nv(), v);
+        let vj = joint_motion(ws, j, v);
         let vi = match j.parent {
             Some(p) => S::link_inv_act_motion(&ws.li_m_i[i], &ws.v[p]) + vj,
             None => vj,

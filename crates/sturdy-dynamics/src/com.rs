@@ -110,15 +110,20 @@ fn com_jacobian_impl<T: Real, S: JointSpace<T>>(
             ws.subtree_m[p] += m;
         }
     }
+    // Added up: a joint that follows another adds to the followed joint's column.
+    out.iter_mut().for_each(|x| *x = T::zero());
     for i in 0..n {
         let j = &model.joints[i];
-        for k in j.idx_v..j.idx_v + j.nv() {
+        let scale = inv_m * T::from_f64(j.factor());
+        for d in 0..j.nv() {
+            let k = j.idx_v + d;
             // Every point of the subtree moves with lin + ang × x (world motion at the origin);
             // mass-weighted: m_sub lin + ang × h_sub.
-            let sw = S::motion_to_spatial(&S::act_motion(&ws.o_m_i[i], &ws.subspace[k]));
-            let col = (sw.lin.scale(ws.subtree_m[i]) + sw.ang.cross(&ws.subtree_h[i])).scale(inv_m);
+            let s = S::act_motion(&ws.o_m_i[i], &ws.subspace[j.idx_s + d]);
+            let sw = S::motion_to_spatial(&s);
+            let col = (sw.lin.scale(ws.subtree_m[i]) + sw.ang.cross(&ws.subtree_h[i])).scale(scale);
             for r in 0..3 {
-                out[r * nv + k] = col.0[r];
+                out[r * nv + k] += col.0[r];
             }
         }
     }

@@ -35,18 +35,24 @@ fn crba_impl<T: Real, S: JointSpace<T>>(
         update_joint(model, ws, i, q);
         ws.ycrb[i] = ws.inertia[i];
     }
+    // Added up: a joint that follows another shares its column (M = Gᵀ M_joints G).
+    m.iter_mut().for_each(|x| *x = T::zero());
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
-        for k in j.idx_v..j.idx_v + j.nv() {
+        for d in 0..j.nv() {
+            let k = j.idx_v + d;
             // F = Ycrb S_k, carried up the tree; each ancestor dof l gets M[l][k] = S_l · F.
-            let mut f = S::inertia_mul(&ws.ycrb[i], &ws.subspace[k]);
-            project_force::<T, S>(&ws.subspace, j, &f, |l, x| m[l * nv + k] = x);
+            let mut f = S::inertia_mul(&ws.ycrb[i], &ws.subspace[j.idx_s + d]);
+            if let Some(follows) = j.follows {
+                f = S::scale_force(&f, T::from_f64(follows.multiplier));
+            }
+            project_force::<T, S>(&ws.subspace, j, &f, |l, x| m[l * nv + k] += x);
             let mut b = i;
             while let Some(p) = model.joints[b].parent {
                 f = S::link_act_force(&ws.li_m_i[b], &f);
                 project_force::<T, S>(&ws.subspace, &model.joints[p], &f, |l, x| {
-                    m[l * nv + k] = x;
-                    m[k * nv + l] = x;
+                    m[l * nv + k] += x;
+                    m[k * nv + l] += x;
                 });
                 b = p;
             }
@@ -56,6 +62,4 @@ fn crba_impl<T: Real, S: JointSpace<T>>(
             ws.ycrb[p] = ws.ycrb[p] + y;
         }
     }
-    // Entries between dofs on different branches are never written: they stay at the zero
-    // that Data::new put there.
 }

@@ -44,8 +44,11 @@ pub(crate) struct Buffers<T: Real, S: Space<T>> {
 impl<T: Real, S: Space<T>> Buffers<T, S> {
     fn new(model: &Model) -> Self {
         let n = model.nbodies();
-        let mut subspace = Vec::with_capacity(model.nv);
-        for j in &model.joints {
+        // One column per velocity coordinate, in order, then the followers' (`Joint::idx_s`).
+        let mut subspace = Vec::with_capacity(model.nslots());
+        let (leaders, followers): (Vec<_>, Vec<_>) =
+            model.joints.iter().partition(|j| j.follows.is_none());
+        for j in leaders.into_iter().chain(followers) {
             for col in motion_subspace(&j.kind) {
                 subspace.push(S::motion_from_spatial(&col));
             }

@@ -43,12 +43,21 @@ fn jacobian_columns<T: Real, S: JointSpace<T>>(
     let mut b = Some(body);
     while let Some(i) = b {
         let j = &model.joints[i];
-        for k in j.idx_v..j.idx_v + j.nv() {
-            let sw = S::motion_to_spatial(&S::act_motion(&ws.o_m_i[i], &ws.subspace[k]));
+        let factor = T::from_f64(j.factor());
+        for d in 0..j.nv() {
+            let k = j.idx_v + d;
+            let s = S::act_motion(&ws.o_m_i[i], &ws.subspace[j.idx_s + d]);
+            let sw = S::motion_to_spatial(&s);
             let lin = sw.lin + sw.ang.cross(&p);
             for r in 0..3 {
-                out[r * nv + k] = lin.0[r];
-                out[(3 + r) * nv + k] = sw.ang.0[r];
+                if j.follows.is_some() {
+                    // Added to the followed joint's column (which `out` may already hold).
+                    out[r * nv + k] += factor * lin.0[r];
+                    out[(3 + r) * nv + k] += factor * sw.ang.0[r];
+                } else {
+                    out[r * nv + k] += lin.0[r];
+                    out[(3 + r) * nv + k] += sw.ang.0[r];
+                }
             }
         }
         b = j.parent;

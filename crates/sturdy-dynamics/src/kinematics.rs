@@ -41,24 +41,29 @@ pub(crate) fn joint_transform<T: Real, S: JointSpace<T>>(
     }
 }
 
-/// `S q̇` for joint `i`: the joint velocity (or acceleration) in the body frame.
+/// `S q̇` for joint `j`: the joint velocity (or acceleration) in the body frame; a joint that
+/// follows another moves by its multiplier times the followed coordinate's rate.
 #[inline(always)]
 pub(crate) fn joint_motion<T: Real, S: Space<T>>(
     ws: &Buffers<T, S>,
-    idx_v: usize,
-    nv: usize,
+    j: &Joint,
     x: &[T],
 ) -> S::Motion {
-    let mut m = S::scale_motion(&ws.subspace[idx_v], x[idx_v]);
-    for k in 1..nv {
-        m = m + S::scale_motion(&ws.subspace[idx_v + k], x[idx_v + k]);
+    let (iv, is) = (j.idx_v, j.idx_s);
+    if let Some(f) = j.follows {
+        return S::scale_motion(&ws.subspace[is], T::from_f64(f.multiplier) * x[iv]);
+    }
+    let mut m = S::scale_motion(&ws.subspace[is], x[iv]);
+    for k in 1..j.nv() {
+        m = m + S::scale_motion(&ws.subspace[is + k], x[iv + k]);
     }
     m
 }
 
 /// `Sᵀ f` for joint `j`: calls `out(l, S_l · f)` for each of its velocity indices `l`. The
 /// free-flyer's S is the identity (the components of f, no products); every other joint kind has
-/// one degree of freedom.
+/// one degree of freedom. A joint that follows another gives the multiplier times its own
+/// `S · f` to the followed coordinate: callers add, since two joints may share an index.
 #[inline(always)]
 pub(crate) fn project_force<T: Real, S: Space<T>>(
     subspace: &[S::Motion],
@@ -72,7 +77,13 @@ pub(crate) fn project_force<T: Real, S: Space<T>>(
                 out(j.idx_v + l, x);
             }
         }
-        _ => out(j.idx_v, S::dot(&subspace[j.idx_v], f)),
+        _ => match j.follows {
+            Some(m) => out(
+                j.idx_v,
+                T::from_f64(m.multiplier) * S::dot(&subspace[j.idx_s], f),
+            ),
+            None => out(j.idx_v, S::dot(&subspace[j.idx_s], f)),
+        },
     }
 }
 
@@ -86,9 +97,16 @@ pub(crate) fn update_joint<T: Real, S: JointSpace<T>>(
 ) {
     let j = &model.joints[i];
     ws.li_m_i[i] = match &j.kind {
-        JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-            S::revolute_link(&ws.placement[i], ws.pure_translation[i], axis, q[j.idx_q])
-        }
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => S::revolute_link(
+            &ws.placement[i],
+            ws.pure_translation[i],
+            axis,
+            j.coordinate(q),
+        ),
+        kind if j.follows.is_some() => S::link(
+            &ws.placement[i],
+            &joint_transform::<T, S>(kind, &[j.coordinate(q)]),
+        ),
         kind => S::link(
             &ws.placement[i],
             &joint_transform::<T, S>(kind, &q[j.idx_q..j.idx_q + j.nq()]),
@@ -185,12 +203,12 @@ fn motion_pass<T: Real, S: JointSpace<T>>(
     for i in 0..model.nbodies() {
         let j = &model.joints[i];
         update_joint(model, ws, i, q);
-        let vj = joint_motion(ws, j.idx_v, j.nv(), v);
+        let vj = joint_motion(ws, j, v);
         // An empty `a` means zero joint accelerations.
         let aj = if a.is_empty() {
             S::motion_zero()
         } else {
-            joint_motion(ws, j.idx_v, j.nv(), a)
+            joint_motion(ws, j, a)
         };
         let x = ws.li_m_i[i];
         let (vi, ai, oi) = match j.parent {
@@ -254,7 +272,7 @@ pub(crate) fn velocity_pass<T: Real, S: JointSpace<T>>(
     for i in 0..model.nbodies() {
         let j = &model.joints[i];
         update_joint(model, ws, i, q);
-        let vj = joint_motion(ws, j.idx_v, j.nv(), v);
+        let vj = joint_motion(ws, j, v);
         let x = ws.li_m_i[i];
         match j.parent {
             Some(p) => {

@@ -98,12 +98,12 @@ pub(crate) fn rnea_impl<T: Real, S: JointSpace<T>>(
         };
         let mut ai = ap;
         if has_a {
-            ai = ai + joint_motion(ws, j.idx_v, j.nv(), a);
+            ai = ai + joint_motion(ws, j, a);
         }
         let inertia = ws.inertia[i];
         let mut f;
         if has_v {
-            let vj = joint_motion(ws, j.idx_v, j.nv(), v);
+            let vj = joint_motion(ws, j, v);
             let vi = vp + vj;
             ai = ai + S::cross_motion(&vi, &vj);
             ws.v[i] = vi;
@@ -118,10 +118,12 @@ pub(crate) fn rnea_impl<T: Real, S: JointSpace<T>>(
         ws.a[i] = ai;
         ws.f[i] = f;
     }
+    // Added up: a joint that follows another shares its coordinate.
+    tau.iter_mut().for_each(|x| *x = T::zero());
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
         let f = ws.f[i];
-        project_force::<T, S>(&ws.subspace, j, &f, |k, x| tau[k] = x);
+        project_force::<T, S>(&ws.subspace, j, &f, |k, x| tau[k] += x);
         if let Some(p) = j.parent {
             ws.f[p] = ws.f[p] + S::link_act_force(&ws.li_m_i[i], &f);
         }

@@ -12,7 +12,7 @@ use sturdy_spatial::{Mat3, Vec3, SE3};
 /// The zero configuration (identity quaternions).
 pub fn neutral(model: &Model) -> Vec<f64> {
     let mut q = vec![0.0; model.nq];
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         if j.kind == JointKind::FreeFlyer {
             q[j.idx_q + 6] = 1.0;
         }
@@ -24,7 +24,7 @@ pub fn neutral(model: &Model) -> Vec<f64> {
 /// [-π, π] (angles) or [-1, 1] m (translations). `uniform` returns numbers in [0, 1).
 pub fn random_configuration(model: &Model, uniform: &mut impl FnMut() -> f64) -> Vec<f64> {
     let mut q = neutral(model);
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         match j.kind {
             JointKind::FreeFlyer => {
                 for k in 0..3 {
@@ -86,7 +86,7 @@ fn se3_coefficients(t: f64) -> (f64, f64) {
 /// `q ⊕ v dt`: the configuration reached from `q` moving with velocity `v` for `dt`.
 pub fn integrate(model: &Model, q: &[f64], v: &[f64], dt: f64) -> Vec<f64> {
     let mut out = q.to_vec();
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         let (iq, iv) = (j.idx_q, j.idx_v);
         match j.kind {
             JointKind::FreeFlyer => {
@@ -140,7 +140,7 @@ fn log3(r: &Mat3<f64>) -> Vec3<f64> {
 /// The velocity `v` with `integrate(q0, v, 1) = q1`.
 pub fn difference(model: &Model, q0: &[f64], q1: &[f64]) -> Vec<f64> {
     let mut v = vec![0.0; model.nv];
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         let (iq, iv) = (j.idx_q, j.idx_v);
         match j.kind {
             JointKind::FreeFlyer => {

@@ -19,8 +19,9 @@
 //! - Actuation: a movable joint is actuated iff its `<limit effort>` is positive; `effort="0"`
 //!   marks a passive joint, and a movable joint without an `effort` attribute is passive with a
 //!   warning.
-//! - `<mimic>` joints are independent coordinates, as in Pinocchio's default model, listed in
-//!   [`Model::mimics`].
+//! - `<mimic>` joints are dependent coordinates ([`Joint::follows`], Pinocchio's `mimic=True`),
+//!   or independent ones under [`ModelOptions::independent_mimics`] (Pinocchio's default);
+//!   listed in [`Model::mimics`].
 //!
 //! ```
 //! use sturdy_model::{load_urdf_file, FloatingBase, ModelOptions};
@@ -35,6 +36,7 @@
 mod config;
 mod document;
 mod error;
+mod mimic;
 mod model;
 mod tangent;
 mod urdf;
@@ -43,7 +45,7 @@ pub use config::{difference, free_flyer_placement, integrate, neutral, random_co
 pub use document::{MAX_DEPTH, MAX_FILE_BYTES};
 pub use error::{ModelError, ModelErrorKind, ModelWarning};
 pub use model::{
-    Body, FloatingBase, Frame, FrameKind, Joint, JointKind, JointOrigin, Mimic, Model,
+    Body, FloatingBase, Follows, Frame, FrameKind, Joint, JointKind, JointOrigin, Mimic, Model,
 };
 pub use tangent::{configuration_defect, quaternion_norms, SERIES_TERMS};
 pub use urdf::{load_urdf_file, load_urdf_str, ModelOptions};

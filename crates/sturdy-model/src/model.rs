@@ -100,9 +100,39 @@ pub struct Joint {
     pub actuated: bool,
     /// Where it comes from.
     pub origin: JointOrigin,
+    /// A joint that follows another (URDF `<mimic>`): no coordinates of its own, `idx_q` and
+    /// `idx_v` are those of the joint it follows ([`Follows`]).
+    pub follows: Option<Follows>,
+    /// First index of its motion-subspace columns in the dynamics' workspace: `idx_v`, or past
+    /// `nv` for a joint that follows another.
+    pub idx_s: usize,
+}
+
+/// A dependent joint coordinate (URDF `<mimic>`, Pinocchio's mimic joints):
+/// `q = multiplier · q[idx_q] + offset` and `q̇ = multiplier · v[idx_v]`, the indices being
+/// those of the joint it follows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Follows {
+    /// The joint it follows (an index into [`Model::joints`]; never a follower itself).
+    pub joint: usize,
+    /// Gear ratio.
+    pub multiplier: f64,
+    /// Offset (rad or m).
+    pub offset: f64,
 }
 
 impl Joint {
+    /// The factor of its velocity coordinate: the mimic multiplier, or 1.
+    pub fn factor(&self) -> f64 {
+        self.follows.map_or(1.0, |f| f.multiplier)
+    }
+    /// Its one coordinate's value in `q` (a one-degree-of-freedom joint).
+    pub fn coordinate<T: sturdy_spatial::Real>(&self, q: &[T]) -> T {
+        match self.follows {
+            Some(f) => T::from_f64(f.multiplier) * q[self.idx_q] + T::from_f64(f.offset),
+            None => q[self.idx_q],
+        }
+    }
     /// Number of configuration coordinates.
     pub fn nq(&self) -> usize {
         self.kind.nq()
@@ -191,8 +221,8 @@ pub struct Model {
     pub subtree_end: Vec<usize>,
     /// `dof_body[k]`: the body moved by velocity coordinate `k`.
     pub dof_body: Vec<usize>,
-    /// The URDF's `<mimic>` joints. The dynamics treat them as independent coordinates (as
-    /// Pinocchio's default model does).
+    /// The URDF's `<mimic>` joints: dependent coordinates ([`Joint::follows`]), or independent
+    /// ones under [`crate::ModelOptions::independent_mimics`] (Pinocchio's default model).
     pub mimics: Vec<Mimic>,
     /// What the URDF says that was accepted with a warning.
     pub warnings: Vec<ModelWarning>,
@@ -254,6 +284,16 @@ impl Model {
         }
     }
 
+    /// Whether some joint follows another ([`Joint::follows`]).
+    pub fn has_followers(&self) -> bool {
+        self.joints.iter().any(|j| j.follows.is_some())
+    }
+
+    /// Motion-subspace columns in the dynamics' workspace: `nv`, plus one per follower.
+    pub fn nslots(&self) -> usize {
+        self.nv + self.joints.iter().filter(|j| j.follows.is_some()).count()
+    }
+
     /// Number of bodies (= movable joints).
     pub fn nbodies(&self) -> usize {
         self.bodies.len()
@@ -291,7 +331,7 @@ impl Model {
     pub fn actuated_dofs(&self) -> Vec<usize> {
         self.joints
             .iter()
-            .filter(|j| j.actuated)
+            .filter(|j| j.actuated && j.follows.is_none())
             .flat_map(|j| j.idx_v..j.idx_v + j.nv())
             .collect()
     }
@@ -299,7 +339,7 @@ impl Model {
     /// A name per velocity coordinate: the joint name, suffixed for multi-dof joints.
     pub fn velocity_names(&self) -> Vec<String> {
         let mut names = Vec::with_capacity(self.nv);
-        for j in &self.joints {
+        for j in self.joints.iter().filter(|j| j.follows.is_none()) {
             match j.kind {
                 JointKind::FreeFlyer => {
                     for s in ["vx", "vy", "vz", "wx", "wy", "wz"] {
@@ -315,7 +355,7 @@ impl Model {
     /// A name per configuration coordinate.
     pub fn configuration_names(&self) -> Vec<String> {
         let mut names = Vec::with_capacity(self.nq);
-        for j in &self.joints {
+        for j in self.joints.iter().filter(|j| j.follows.is_none()) {
             match j.kind {
                 JointKind::FreeFlyer => {
                     for s in ["x", "y", "z", "qx", "qy", "qz", "qw"] {

@@ -78,7 +78,7 @@ fn conj<T: Real>(q: [T; 4]) -> [T; 4] {
 /// The defect of `q₁ = q₀ ⊕ ξ`, one row per velocity coordinate (module docs).
 pub fn configuration_defect<T: Real>(model: &Model, q0: &[T], q1: &[T], xi: &[T]) -> Vec<T> {
     let mut rows = Vec::with_capacity(model.nv);
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         let (iq, iv) = (j.idx_q, j.idx_v);
         match j.kind {
             JointKind::FreeFlyer => rows.extend(free_flyer_defect(

@@ -16,8 +16,11 @@ pub struct ModelOptions {
     /// A floating base to add under the URDF's root link.
     pub floating_base: FloatingBase,
     /// Refuse what is otherwise accepted with a warning ([`ModelWarning`]): impossible inertia
-    /// tensors, joints that move no mass, mimic joints.
+    /// tensors, joints that move no mass, mimic joints loaded as independent ones.
     pub strict: bool,
+    /// Load `<mimic>` joints as independent coordinates (Pinocchio's default `buildModel`),
+    /// with a warning each, instead of as dependent ones ([`crate::Joint::follows`]).
+    pub independent_mimics: bool,
 }
 
 impl ModelOptions {
@@ -401,6 +404,8 @@ impl<'a> Builder<'a> {
             effort_limit: vec![if actuated { limits.effort } else { 0.0 }; nv],
             actuated,
             origin,
+            follows: None,
+            idx_s: self.nv,
         });
         self.bodies.push(Body {
             name: body_name,
@@ -802,7 +807,16 @@ fn build(
             warnings.push(ModelWarning::MasslessSubtree(j.name.clone()));
         }
     }
-    model.mimics = mimics(&model, robot, raw, &mut warnings);
+    model.mimics = mimics(
+        &model,
+        robot,
+        raw,
+        options.independent_mimics,
+        &mut warnings,
+    );
+    if !options.independent_mimics {
+        crate::mimic::fold(&mut model, &mut warnings);
+    }
     model.warnings = warnings;
     log::debug!(
         "loaded {}: {} bodies, nq = {}, nv = {}, planar = {}",
@@ -822,6 +836,7 @@ fn mimics(
     model: &Model,
     robot: &urdf_rs::Robot,
     raw: &HashMap<String, RawJoint>,
+    independent: bool,
     warnings: &mut Vec<ModelWarning>,
 ) -> Vec<Mimic> {
     let mut out = Vec::new();
@@ -856,12 +871,14 @@ fn mimics(
             });
             continue;
         };
-        warnings.push(ModelWarning::MimicIndependent {
-            joint: j.name.clone(),
-            master: m.master.clone(),
-            multiplier: m.multiplier,
-            offset: m.offset,
-        });
+        if independent {
+            warnings.push(ModelWarning::MimicIndependent {
+                joint: j.name.clone(),
+                master: m.master.clone(),
+                multiplier: m.multiplier,
+                offset: m.offset,
+            });
+        }
         out.push(Mimic {
             joint,
             master,

@@ -327,7 +327,7 @@ fn xacro_leftovers_say_to_run_xacro() {
 }
 
 #[test]
-fn mimic_joints_load_as_independent_coordinates_with_a_warning() {
+fn mimic_joints_load_as_dependent_coordinates_or_independent_ones_with_a_warning() {
     let xml = robot(&format!(
         r#"{}{}{}{}<joint name="k" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/><mimic joint="j" multiplier="-2" offset="0.5"/></joint>"#,
         link("a"),
@@ -335,15 +335,48 @@ fn mimic_joints_load_as_independent_coordinates_with_a_warning() {
         link("c"),
         joint("j", "a", "b")
     ));
+    // Dependent (Pinocchio's mimic joints): k has no coordinate, q_k = −2 q_j + 0.5.
     let model = load_urdf_str(&xml, ModelOptions::default()).unwrap();
-    assert_eq!(model.nv, 2);
+    assert_eq!((model.nq, model.nv), (1, 1));
     assert_eq!(model.mimics.len(), 1);
     let m = model.mimics[0];
     assert_eq!(
         (m.joint, m.master, m.multiplier, m.offset),
         (1, 0, -2.0, 0.5)
     );
+    let follows = model.joints[1].follows.expect("k follows j");
+    assert_eq!(
+        (follows.joint, follows.multiplier, follows.offset),
+        (0, -2.0, 0.5)
+    );
+    assert_eq!(
+        (
+            model.joints[1].idx_q,
+            model.joints[1].idx_v,
+            model.joints[1].idx_s
+        ),
+        (0, 0, 1)
+    );
+    assert_eq!(model.configuration_names(), vec!["j".to_string()]);
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    assert!(load_urdf_str(&xml, strict()).is_ok());
+    // Independent (Pinocchio's default model): a coordinate each, with a warning; strict refuses.
+    let independent = ModelOptions {
+        independent_mimics: true,
+        ..Default::default()
+    };
+    let model = load_urdf_str(&xml, independent).unwrap();
+    assert_eq!(model.nv, 2);
     assert!(matches!(&model.warnings[..], [W::MimicIndependent { joint, .. }] if joint == "k"));
+    let e = load_urdf_str(
+        &xml,
+        ModelOptions {
+            strict: true,
+            ..independent
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("independent"), "{e}");
     // One that names a joint the robot does not have: ignored, said so; refused when strict.
     let ghost = xml.replace(r#"<mimic joint="j""#, r#"<mimic joint="ghost""#);
     let model = load_urdf_str(&ghost, ModelOptions::default()).unwrap();

@@ -381,7 +381,7 @@ pub(super) fn resolve_limits(
     );
     let mut v_limit = vec![f64::INFINITY; model.nv];
     let mut u_limit = vec![0.0; actuated.len()];
-    for j in &model.joints {
+    for j in model.joints.iter().filter(|j| j.follows.is_none()) {
         for i in 0..j.kind.nq() {
             q_lower[j.idx_q + i] = j.lower[i];
             q_upper[j.idx_q + i] = j.upper[i];
@@ -393,6 +393,34 @@ pub(super) fn resolve_limits(
             if let Some(a) = actuated.iter().position(|&d| d == j.idx_v + i) {
                 u_limit[a] = j.effort_limit[i];
             }
+        }
+    }
+    // A joint that follows another (`q = multiplier · q_followed + offset`) narrows the
+    // followed coordinate to what keeps it within its own range.
+    for j in &model.joints {
+        let Some(f) = j.follows.filter(|f| f.multiplier != 0.0) else {
+            continue;
+        };
+        let ends = (
+            (j.lower[0] - f.offset) / f.multiplier,
+            (j.upper[0] - f.offset) / f.multiplier,
+        );
+        let (lo, up) = if f.multiplier > 0.0 {
+            ends
+        } else {
+            (ends.1, ends.0)
+        };
+        let i = j.idx_q;
+        q_lower[i] = q_lower[i].max(lo);
+        q_upper[i] = q_upper[i].min(up);
+        if !(q_lower[i] <= q_upper[i]) {
+            return Err(at.invalid(
+                "robot",
+                format!(
+                    "joint {} follows {} (x {} + {}): their ranges leave it no position",
+                    j.name, model.joints[f.joint].name, f.multiplier, f.offset
+                ),
+            ));
         }
     }
     for (name, &(lo, up)) in &task.bounds.position {

@@ -90,6 +90,7 @@ pub fn resolve(task: Task, path: &Path) -> Result<ResolvedTask, TaskError> {
     let options = ModelOptions {
         floating_base,
         strict: task.robot.strict,
+        ..Default::default()
     };
     let model = load_urdf_file(&urdf_path, options).map_err(|source| TaskError::Model {
         path: path.to_path_buf(),
