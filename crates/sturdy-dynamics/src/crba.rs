@@ -35,8 +35,20 @@ fn crba_impl<T: Real, S: JointSpace<T>>(
         update_joint(model, ws, i, q);
         ws.ycrb[i] = ws.inertia[i];
     }
-    // Added up: a joint that follows another shares its column (M = Gᵀ M_joints G).
-    m.iter_mut().for_each(|x| *x = T::zero());
+    // A joint that follows another shares its column (M = Gᵀ M_joints G): entries are then
+    // added up. Otherwise each is written once, and those between dofs on different branches
+    // stay at the zero that Data::new put there.
+    let add = model.has_followers();
+    if add {
+        m.iter_mut().for_each(|x| *x = T::zero());
+    }
+    let put = |m: &mut [T], i: usize, x: T| {
+        if add {
+            m[i] += x;
+        } else {
+            m[i] = x;
+        }
+    };
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
         for d in 0..j.nv() {
@@ -46,13 +58,13 @@ fn crba_impl<T: Real, S: JointSpace<T>>(
             if let Some(follows) = j.follows {
                 f = S::scale_force(&f, T::from_f64(follows.multiplier));
             }
-            project_force::<T, S>(&ws.subspace, j, &f, |l, x| m[l * nv + k] += x);
+            project_force::<T, S>(&ws.subspace, j, &f, |l, x| put(m, l * nv + k, x));
             let mut b = i;
             while let Some(p) = model.joints[b].parent {
                 f = S::link_act_force(&ws.li_m_i[b], &f);
                 project_force::<T, S>(&ws.subspace, &model.joints[p], &f, |l, x| {
-                    m[l * nv + k] += x;
-                    m[k * nv + l] += x;
+                    put(m, l * nv + k, x);
+                    put(m, k * nv + l, x);
                 });
                 b = p;
             }

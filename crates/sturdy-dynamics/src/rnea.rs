@@ -118,12 +118,21 @@ pub(crate) fn rnea_impl<T: Real, S: JointSpace<T>>(
         ws.a[i] = ai;
         ws.f[i] = f;
     }
-    // Added up: a joint that follows another shares its coordinate.
-    tau.iter_mut().for_each(|x| *x = T::zero());
+    // A joint that follows another shares its coordinate: entries are then added up.
+    let add = model.has_followers();
+    if add {
+        tau.iter_mut().for_each(|x| *x = T::zero());
+    }
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
         let f = ws.f[i];
-        project_force::<T, S>(&ws.subspace, j, &f, |k, x| tau[k] += x);
+        project_force::<T, S>(&ws.subspace, j, &f, |k, x| {
+            if add {
+                tau[k] += x;
+            } else {
+                tau[k] = x;
+            }
+        });
         if let Some(p) = j.parent {
             ws.f[p] = ws.f[p] + S::link_act_force(&ws.li_m_i[i], &f);
         }

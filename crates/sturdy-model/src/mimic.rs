@@ -66,6 +66,7 @@ pub(crate) fn fold(model: &mut Model, warnings: &mut Vec<ModelWarning>) {
     }
     model.nq = nq;
     model.nv = nv;
+    model.set_followers();
     model.dof_body = model
         .joints
         .iter()

@@ -227,6 +227,7 @@ pub struct Model {
     /// What the URDF says that was accepted with a warning.
     pub warnings: Vec<ModelWarning>,
     planar: bool,
+    followers: bool,
 }
 
 /// A joint that follows another: `q[joint] = multiplier · q[master] + offset` (URDF `<mimic>`).
@@ -281,12 +282,18 @@ impl Model {
             mimics: Vec::new(),
             warnings: Vec::new(),
             planar,
+            followers: false,
         }
     }
 
     /// Whether some joint follows another ([`Joint::follows`]).
     pub fn has_followers(&self) -> bool {
-        self.joints.iter().any(|j| j.follows.is_some())
+        self.followers
+    }
+
+    /// Notes that joints follow others (the mimic fold, after setting [`Joint::follows`]).
+    pub(crate) fn set_followers(&mut self) {
+        self.followers = self.joints.iter().any(|j| j.follows.is_some());
     }
 
     /// Motion-subspace columns in the dynamics' workspace: `nv`, plus one per follower.
