@@ -528,3 +528,12 @@ fn robust_solo12_holds_pushes_its_plain_stance_cannot() {
         "{least} vs {non_robust}"
     );
 }
+
+#[test]
+#[ignore = "end to end: in the full suite (cargo test -- --include-ignored)"]
+fn robust_trotting_holds_pushes_with_four_feet_down() {
+    // ρ is 0 where only a diagonal pair stands (two points on a line cannot resist every
+    // direction) and positive where all four do; the robust trot's mean is 6 times the plain
+    // one's (5.8 against 0.9 N).
+    robust_beats_non_robust("solo12_trot_robust", 5.0);
+}
