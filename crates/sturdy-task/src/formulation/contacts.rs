@@ -211,7 +211,7 @@ fn height_term(
 }
 
 /// The friction-cone rows (Eq 8) of contact `c`'s force in the force block `lambda`.
-fn cone_term(
+pub(super) fn cone_term(
     tr: &mut Transcription,
     task: &ResolvedTask,
     c: usize,

@@ -16,14 +16,15 @@
 //! `a = Δv` and the impulses as external forces it gives `M Δv + g − Jᵀ Λ`; `g` alone is
 //! subtracted.
 
+use super::contacts::cone_term;
 use super::selection::body_components;
 use super::{zeros, Build, Component, Solved};
 use crate::schema::ContactRows;
 use sturdy_ad::Var;
-use sturdy_contact::{contact_dynamics_residual, contact_velocities, force_axes, friction_cone};
+use sturdy_contact::{contact_dynamics_residual, contact_velocities, force_axes};
 use sturdy_dynamics::Data;
 use sturdy_spatial::Real;
-use sturdy_transcription::Term;
+use sturdy_transcription::{Block, Term};
 
 /// The impact rows and their blocks.
 pub struct Impacts;
@@ -40,135 +41,12 @@ impl Component for Impacts {
     }
 
     fn add(&self, b: &mut Build) {
-        let task = b.task;
-        let model = &task.model;
-        let (nv, nc, dim, n) = (
-            model.nv,
-            task.contacts.len(),
-            task.force_dim(),
-            task.times.len(),
-        );
-        let nu = task.actuated.len();
         let (vm, imp) = blocks(b);
-        let p = b.blocks.knot;
-        let knots: Vec<usize> = task.impacts.iter().map(|i| i.knot).collect();
-        for k in 0..n {
-            if !knots.contains(&k) {
-                b.tr.fix(vm, k, &vec![0.0; nv]);
-                b.tr.fix(imp, k, &vec![0.0; nc * dim]);
-                continue;
-            }
-            b.tr.set_bounds(
-                vm,
-                k,
-                &vec![f64::NEG_INFINITY; nv],
-                &vec![f64::INFINITY; nv],
-            );
-            for c in 0..nc {
-                for i in 0..dim {
-                    let (lo, up) = if !task.schedule.in_stance(c, k) {
-                        (0.0, 0.0)
-                    } else if i == dim - 1 && dim == 3 {
-                        (0.0, f64::INFINITY)
-                    } else {
-                        (f64::NEG_INFINITY, f64::INFINITY)
-                    };
-                    b.tr.set_bound(imp, k, c * dim + i, lo, up);
-                }
-            }
-        }
+        impact_bounds(b, vm, imp);
         impulse_cost(b, imp);
-        // I1.
-        let contacts = task.contacts.clone();
-        let tr = &mut b.tr;
-        let jump = tr.add_term(Term::trace(
-            "impact",
-            tr.layout(),
-            &[(0, p.q), (0, p.v), (0, vm), (0, imp)],
-            0,
-            |x, _| {
-                let mut data = Data::new(model);
-                let zero_v = vec![Var::from_f64(0.0); nv];
-                let zero_u = vec![Var::from_f64(0.0); nu];
-                let zero_l = vec![Var::from_f64(0.0); nc * dim];
-                let dv: Vec<_> = (0..nv).map(|i| x[1][i] - x[2][i]).collect();
-                let with = contact_dynamics_residual(
-                    model, &mut data, &contacts, x[0], &zero_v, &dv, &zero_u, x[3],
-                );
-                let gravity = contact_dynamics_residual(
-                    model, &mut data, &contacts, x[0], &zero_v, &zero_v, &zero_u, &zero_l,
-                );
-                with.iter().zip(&gravity).map(|(a, g)| *a - *g).collect()
-            },
-        ));
-        tr.add_constraints(jump, &knots, |_| vec![], |_| zeros(nv));
-        // I3.
-        for c in 0..nc {
-            let on: Vec<usize> = knots
-                .iter()
-                .copied()
-                .filter(|&k| task.schedule.in_stance(c, k))
-                .collect();
-            let mu = task.task.friction;
-            let name = format!("{}.impact_cone", task.contacts[c].name);
-            let cone = tr.add_term(Term::trace(&name, tr.layout(), &[(0, imp)], 0, |x, _| {
-                friction_cone(&x[0][c * dim..(c + 1) * dim], mu)
-            }));
-            let rows = if dim == 2 { 2 } else { 4 };
-            tr.add_constraints(
-                cone,
-                &on,
-                |_| vec![],
-                |_| (vec![f64::NEG_INFINITY; rows], vec![0.0; rows]),
-            );
-        }
-        let body = |c: usize| task.contacts[c].on_body(model).0;
-        // I2 before the impact: the points in stance at both knots, body by body.
-        for impact in &task.impacts {
-            let k = impact.knot;
-            let held: Vec<usize> = (0..nc)
-                .filter(|&c| task.schedule.in_stance(c, k - 1) && task.schedule.in_stance(c, k))
-                .collect();
-            let mut bodies: Vec<Option<usize>> = held.iter().map(|&c| body(c)).collect();
-            bodies.dedup();
-            let comps: Vec<(usize, usize)> = bodies
-                .iter()
-                .flat_map(|&bd| {
-                    let on: Vec<usize> = held.iter().copied().filter(|&c| body(c) == bd).collect();
-                    body_components(task, &on)
-                })
-                .collect();
-            let rows = velocity_rows(
-                &mut b.tr,
-                task,
-                &comps,
-                p.q,
-                vm,
-                &format!("impact_rest[{k}]"),
-            );
-            b.tr.add_constraints(rows, &[k], |_| vec![], |_| zeros(comps.len()));
-        }
-        // I2 after it, unless the stabilised stance rows state it already.
-        if task.contact_rows() == ContactRows::Stabilized {
-            return;
-        }
-        for impact in &task.impacts {
-            let k = impact.knot;
-            let comps: Vec<(usize, usize)> = b.selection.velocity[k]
-                .iter()
-                .copied()
-                .filter(|&(c, _)| impact.landing.iter().any(|&l| body(l) == body(c)))
-                .collect();
-            let rows = velocity_rows(
-                &mut b.tr,
-                task,
-                &comps,
-                p.q,
-                p.v,
-                &format!("impact_velocity[{k}]"),
-            );
-            b.tr.add_constraints(rows, &[k], |_| vec![], |_| zeros(comps.len()));
-        }
+        impact_law(b, vm, imp);
+        impulse_cones(b, imp);
+        rest_rows(b, vm);
     }
 
     fn start(&self, b: &mut Build) {
@@ -218,7 +96,7 @@ impl Component for Impacts {
 
 /// `w_Λ (h/T) |Λ/(h m g)|²` at each impact knot, `h` the interval before it
 /// ([`crate::schema::Costs::impulse`]).
-fn impulse_cost(b: &mut Build, imp: sturdy_transcription::Block) {
+fn impulse_cost(b: &mut Build, imp: Block) {
     let task = b.task;
     let costs = &task.task.costs;
     let w = costs.impulse.unwrap_or(costs.force);
@@ -242,24 +120,28 @@ fn impulse_cost(b: &mut Build, imp: sturdy_transcription::Block) {
     b.add_cost(term, &knots, |k| 1.0 / (task.h(k - 1) * duration));
 }
 
-/// The term of the world velocity components `comps` (contact, axis) at `(q, v)` from blocks
-/// `q` and `v`.
+/// Rows at knot `k` that hold the world velocity components `comps` (contact, axis) at zero,
+/// from the blocks `(q, v)`.
 fn velocity_rows(
     tr: &mut sturdy_transcription::Transcription,
     task: &crate::task::ResolvedTask,
     comps: &[(usize, usize)],
-    q: sturdy_transcription::Block,
-    v: sturdy_transcription::Block,
+    (q, v): (Block, Block),
+    k: usize,
     name: &str,
-) -> sturdy_transcription::TermId {
+) {
     let model = &task.model;
     let points: Vec<_> = comps
         .iter()
         .map(|&(c, _)| task.contacts[c].clone())
         .collect();
     let axes: Vec<usize> = comps.iter().map(|&(_, axis)| axis).collect();
-    tr.add_term(Term::trace(
-        name,
+    if comps.is_empty() {
+        return;
+    }
+    let name = format!("{name}[{k}]");
+    let term = tr.add_term(Term::trace(
+        &name,
         tr.layout(),
         &[(0, q), (0, v)],
         0,
@@ -268,11 +150,129 @@ fn velocity_rows(
             let vel = contact_velocities(model, &mut data, &points, x[0], x[1]);
             vel.iter().zip(&axes).map(|(v, &a)| v[a]).collect()
         },
-    ))
+    ));
+    tr.add_constraints(term, &[k], |_| vec![], |_| zeros(comps.len()));
+}
+
+/// `v⁻` and Λ fixed to 0 away from the impacts, and the impulse of a point in swing; in 3D
+/// `Λ_z >= 0` (planar, the cone rows imply it, as for the forces: bounds.rs).
+fn impact_bounds(b: &mut Build, vm: Block, imp: Block) {
+    let task = b.task;
+    let (nv, nc, dim) = (task.model.nv, task.contacts.len(), task.force_dim());
+    for k in 0..task.times.len() {
+        if !task.impacts.iter().any(|i| i.knot == k) {
+            b.tr.fix(vm, k, &vec![0.0; nv]);
+            b.tr.fix(imp, k, &vec![0.0; nc * dim]);
+            continue;
+        }
+        let free = (vec![f64::NEG_INFINITY; nv], vec![f64::INFINITY; nv]);
+        b.tr.set_bounds(vm, k, &free.0, &free.1);
+        for c in 0..nc {
+            for i in 0..dim {
+                let (lo, up) = if !task.schedule.in_stance(c, k) {
+                    (0.0, 0.0)
+                } else if i == dim - 1 && dim == 3 {
+                    (0.0, f64::INFINITY)
+                } else {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                };
+                b.tr.set_bound(imp, k, c * dim + i, lo, up);
+            }
+        }
+    }
+}
+
+/// I1 at every impact knot: `RNEA(q, 0, v − v⁻, Λ) − RNEA(q, 0, 0) = 0`.
+fn impact_law(b: &mut Build, vm: Block, imp: Block) {
+    let task = b.task;
+    let model = &task.model;
+    let (nv, nu, nl) = (
+        model.nv,
+        task.actuated.len(),
+        task.contacts.len() * task.force_dim(),
+    );
+    let p = b.blocks.knot;
+    let knots: Vec<usize> = task.impacts.iter().map(|i| i.knot).collect();
+    let contacts = &task.contacts;
+    let tr = &mut b.tr;
+    let inputs = [(0, p.q), (0, p.v), (0, vm), (0, imp)];
+    let jump = tr.add_term(Term::trace("impact", tr.layout(), &inputs, 0, |x, _| {
+        let mut data = Data::new(model);
+        let zero = |n: usize| vec![Var::from_f64(0.0); n];
+        let (zero_v, zero_u, zero_l) = (zero(nv), zero(nu), zero(nl));
+        let dv: Vec<_> = (0..nv).map(|i| x[1][i] - x[2][i]).collect();
+        let with = contact_dynamics_residual(
+            model, &mut data, contacts, x[0], &zero_v, &dv, &zero_u, x[3],
+        );
+        let gravity = contact_dynamics_residual(
+            model, &mut data, contacts, x[0], &zero_v, &zero_v, &zero_u, &zero_l,
+        );
+        with.iter().zip(&gravity).map(|(a, g)| *a - *g).collect()
+    }));
+    tr.add_constraints(jump, &knots, |_| vec![], |_| zeros(nv));
+}
+
+/// I3: the contacts' cone rows on the impulses of the points in stance at each impact.
+fn impulse_cones(b: &mut Build, imp: Block) {
+    let task = b.task;
+    let rows = if task.force_dim() == 2 { 2 } else { 4 };
+    for c in 0..task.contacts.len() {
+        let on: Vec<usize> = task
+            .impacts
+            .iter()
+            .map(|i| i.knot)
+            .filter(|&k| task.schedule.in_stance(c, k))
+            .collect();
+        let cone = cone_term(&mut b.tr, task, c, imp, "impact_cone");
+        b.tr.add_constraints(
+            cone,
+            &on,
+            |_| vec![],
+            |_| (vec![f64::NEG_INFINITY; rows], vec![0.0; rows]),
+        );
+    }
+}
+
+/// I2: the points in stance on both sides of an impact at rest before it (`J v⁻ = 0`, body
+/// by body), and the landing feet at rest after it (`J v = 0`, unless the stabilised stance
+/// rows state it already).
+fn rest_rows(b: &mut Build, vm: Block) {
+    let task = b.task;
+    let p = b.blocks.knot;
+    let nc = task.contacts.len();
+    let body = |c: usize| task.contacts[c].on_body(&task.model).0;
+    for impact in &task.impacts {
+        let k = impact.knot;
+        let held: Vec<usize> = (0..nc)
+            .filter(|&c| task.schedule.in_stance(c, k - 1) && task.schedule.in_stance(c, k))
+            .collect();
+        let mut bodies: Vec<Option<usize>> = Vec::new();
+        for &c in &held {
+            if !bodies.contains(&body(c)) {
+                bodies.push(body(c));
+            }
+        }
+        let comps: Vec<(usize, usize)> = bodies
+            .iter()
+            .flat_map(|&bd| {
+                let on: Vec<usize> = held.iter().copied().filter(|&c| body(c) == bd).collect();
+                body_components(task, &on)
+            })
+            .collect();
+        velocity_rows(&mut b.tr, task, &comps, (p.q, vm), k, "impact_rest");
+        if task.contact_rows() != ContactRows::Stabilized {
+            let landing: Vec<(usize, usize)> = b.selection.velocity[k]
+                .iter()
+                .copied()
+                .filter(|&(c, _)| impact.landing.iter().any(|&l| body(l) == body(c)))
+                .collect();
+            velocity_rows(&mut b.tr, task, &landing, (p.q, p.v), k, "impact_velocity");
+        }
+    }
 }
 
 /// The blocks this component declared.
-fn blocks(b: &Build) -> (sturdy_transcription::Block, sturdy_transcription::Block) {
+fn blocks(b: &Build) -> (Block, Block) {
     let layout = b.tr.layout();
     (
         layout.block("v_minus").expect("declared"),
