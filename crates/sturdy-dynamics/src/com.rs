@@ -110,11 +110,18 @@ fn com_jacobian_impl<T: Real, S: JointSpace<T>>(
             ws.subtree_m[p] += m;
         }
     }
-    // Added up: a joint that follows another adds to the followed joint's column.
-    out.iter_mut().for_each(|x| *x = T::zero());
+    // A joint that follows another adds to the followed joint's column: entries are then
+    // added up. Otherwise each column is written once.
+    let add = model.has_followers();
+    if add {
+        out.iter_mut().for_each(|x| *x = T::zero());
+    }
     for i in 0..n {
         let j = &model.joints[i];
-        let scale = inv_m * T::from_f64(j.factor());
+        let scale = match j.follows {
+            Some(f) => inv_m * T::from_f64(f.multiplier),
+            None => inv_m,
+        };
         for d in 0..j.nv() {
             let k = j.idx_v + d;
             // Every point of the subtree moves with lin + ang × x (world motion at the origin);
@@ -123,7 +130,11 @@ fn com_jacobian_impl<T: Real, S: JointSpace<T>>(
             let sw = S::motion_to_spatial(&s);
             let col = (sw.lin.scale(ws.subtree_m[i]) + sw.ang.cross(&ws.subtree_h[i])).scale(scale);
             for r in 0..3 {
-                out[r * nv + k] += col.0[r];
+                if add {
+                    out[r * nv + k] += col.0[r];
+                } else {
+                    out[r * nv + k] = col.0[r];
+                }
             }
         }
     }

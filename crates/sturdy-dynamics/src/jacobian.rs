@@ -43,18 +43,20 @@ fn jacobian_columns<T: Real, S: JointSpace<T>>(
     let mut b = Some(body);
     while let Some(i) = b {
         let j = &model.joints[i];
-        let factor = T::from_f64(j.factor());
         for d in 0..j.nv() {
             let k = j.idx_v + d;
             let s = S::act_motion(&ws.o_m_i[i], &ws.subspace[j.idx_s + d]);
             let sw = S::motion_to_spatial(&s);
             let lin = sw.lin + sw.ang.cross(&p);
-            for r in 0..3 {
-                if j.follows.is_some() {
-                    // Added to the followed joint's column (which `out` may already hold).
+            if let Some(f) = j.follows {
+                // Added to the followed joint's column (which `out` may already hold).
+                let factor = T::from_f64(f.multiplier);
+                for r in 0..3 {
                     out[r * nv + k] += factor * lin.0[r];
                     out[(3 + r) * nv + k] += factor * sw.ang.0[r];
-                } else {
+                }
+            } else {
+                for r in 0..3 {
                     out[r * nv + k] += lin.0[r];
                     out[(3 + r) * nv + k] += sw.ang.0[r];
                 }

@@ -123,10 +123,12 @@ pub struct Follows {
 
 impl Joint {
     /// The factor of its velocity coordinate: the mimic multiplier, or 1.
+    #[inline(always)]
     pub fn factor(&self) -> f64 {
         self.follows.map_or(1.0, |f| f.multiplier)
     }
     /// Its one coordinate's value in `q` (a one-degree-of-freedom joint).
+    #[inline(always)]
     pub fn coordinate<T: sturdy_spatial::Real>(&self, q: &[T]) -> T {
         match self.follows {
             Some(f) => T::from_f64(f.multiplier) * q[self.idx_q] + T::from_f64(f.offset),
